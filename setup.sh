@@ -1,0 +1,41 @@
+#!/usr/bin/env bash
+# railcosim set-up on Debian 12: installs every Debian package the project needs, then configures
+# and builds railcosim in Release to build/bin/railcosim. Safe to run again.
+#   bash setup.sh            install packages (needs root or sudo) and build
+#   bash setup.sh --no-apt   build only
+set -euo pipefail
+cd "$(dirname "$0")"
+
+PACKAGES=(
+  build-essential cmake ninja-build pkg-config
+  libeigen3-dev            # dense and sparse linear algebra
+  libsuitesparse-dev       # CHOLMOD: the factorised Newmark matrix
+  libsundials-dev          # CVODE (multibody side, co-simulation issue)
+  libyaml-cpp-dev          # case files
+  libcli11-dev             # command line
+  libfmt-dev               # formatting
+  libhdf5-dev              # results.h5
+  nlohmann-json3-dev       # summary.json
+  libssl-dev               # SHA-256 of the case as run
+  libgtest-dev libgmock-dev  # test suite
+  libbenchmark-dev         # bench/
+  python3-numpy python3-matplotlib python3-h5py   # plotting, with /usr/bin/python3
+)
+
+if [[ "${1:-}" != "--no-apt" ]]; then
+  SUDO=""
+  if [[ $(id -u) -ne 0 ]]; then SUDO="sudo"; fi
+  missing=()
+  for p in "${PACKAGES[@]}"; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if (( ${#missing[@]} )); then
+    echo "setup: installing ${missing[*]}"
+    $SUDO apt-get update -qq
+    DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq --no-install-recommends "${missing[@]}"
+  fi
+fi
+
+cmake -S . -B build -G Ninja -DCMAKE_BUILD_TYPE=Release
+cmake --build build -j2
+echo "setup: built $(pwd)/build/bin/railcosim"

@@ -1,0 +1,166 @@
+#include "app/pipeline.hpp"
+
+#include <cmath>
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "core/progress.hpp"
+#include "io/atomic_file.hpp"
+#include "io/case_loader.hpp"
+#include "io/csv.hpp"
+#include "post/en50367.hpp"
+#include "post/filter.hpp"
+#include "post/statistics.hpp"
+
+namespace railcosim::app {
+
+std::unique_ptr<geometry::TrackGeometry> make_track(const Case& c) {
+    return std::make_unique<geometry::StraightTrack>(c.track.heading_rad);
+}
+
+Prepared prepare(const std::string& case_path) {
+    Prepared p;
+    p.kase = io::load_case(case_path);
+    p.track = make_track(p.kase);
+    p.catenary = models::build_catenary(p.kase.catenary, *p.track);
+    return p;
+}
+
+std::pair<double, double> analysis_window(const Case& c, const models::CatenaryModel& cat) {
+    const AnalysisConfig& a = c.analysis;
+    if (a.first_span > 0)
+        return {cat.first_span_start_s + (a.first_span - 1) * cat.span_length,
+                cat.first_span_start_s + a.last_span * cat.span_length};
+    return {a.from, a.to};
+}
+
+std::vector<double> filtered_force(const Case& c, const models::RunResult& r, std::size_t p) {
+    const auto& t = r.pantographs[p].time_s;
+    const double fs = t.size() > 1 ? 1.0 / (t[1] - t[0]) : 1.0;
+    return post::lowpass_zero_phase(r.pantographs[p].force_N, fs, c.analysis.filter_cutoff, c.analysis.filter_order);
+}
+
+io::Summary assess(const Prepared& prep, const models::RunResult& r) {
+    const Case& c = prep.kase;
+    io::Summary s;
+    s.case_name = c.name;
+    s.case_file = c.file;
+    s.case_sha256 = io::sha256_hex(c.text);
+    s.version = RAILCOSIM_VERSION;
+    s.filter = post::describe_zero_phase_lowpass(c.analysis.filter_order, c.analysis.filter_cutoff);
+    s.speed_kmh = c.simulation.speed * 3.6;
+    s.complete = r.complete;
+    s.stop_reason = r.stop_reason;
+    s.init_max_deviation_m = std::max(prep.catenary.init.max_deviation_droppers_m, prep.catenary.init.max_deviation_supports_m);
+    const auto [from, to] = analysis_window(c, prep.catenary);
+    const post::Supply supply = post::parse_supply(c.analysis.supply);
+    for (std::size_t p = 0; p < r.pantographs.size(); ++p) {
+        const models::PantographRecord& rec = r.pantographs[p];
+        io::PantographSummary ps;
+        ps.name = rec.name;
+        ps.window_from_m = from;
+        ps.window_to_m = to;
+        const auto [i0, i1] = post::window_indices(rec.position_m, from, to);
+        if (i1 > i0 + 1) {
+            const std::vector<double> filt = filtered_force(c, r, p);
+            const std::vector<double> fw(filt.begin() + static_cast<long>(i0), filt.begin() + static_cast<long>(i1));
+            const std::vector<double> rw(rec.force_N.begin() + static_cast<long>(i0), rec.force_N.begin() + static_cast<long>(i1));
+            ps.stats = post::contact_force_statistics(fw, rw);
+        }
+        // Uplift at the steady arms inside the window (ends included), largest over the run.
+        for (const models::SupportRecord& sup : r.supports) {
+            if (sup.s_m < from - 1e-6 || sup.s_m > to + 1e-6) continue;
+            if (sup.max_uplift_m > ps.max_uplift_at_support_m) {
+                ps.max_uplift_at_support_m = sup.max_uplift_m;
+                ps.max_uplift_support_s_m = sup.s_m;
+            }
+        }
+        if (ps.stats.samples > 0)
+            ps.en50367 = post::assess_en50367(ps.stats, s.speed_kmh, supply, ps.max_uplift_at_support_m,
+                                              c.analysis.max_uplift_limit);
+        s.pantographs.push_back(ps);
+    }
+    const models::RunStats& st = r.stats;
+    s.performance = {st.wall_s, st.simulated_s, st.steps, st.solves, st.dofs, st.initialisation_s, st.dt_s,
+                     st.unconverged_steps, st.max_iterations_used};
+    return s;
+}
+
+std::string model_summary(const Prepared& p) {
+    const Case& c = p.kase;
+    const models::CatenaryModel& m = p.catenary;
+    const double C = models::wave_speed(c.catenary.contact_wire);
+    const double V = c.simulation.speed;
+    std::string out;
+    out += fmt::format("case            {}\n", c.name);
+    out += fmt::format("track           {}\n", p.track->describe());
+    out += fmt::format("spans           {} ({} entry + {} modelled + {} exit), {:.2f} m each\n", m.counts.spans,
+                       c.catenary.ends.entry_spans, c.catenary.spans, c.catenary.ends.exit_spans, c.catenary.span_length);
+    out += fmt::format("droppers        {}\n", m.counts.droppers);
+    out += fmt::format("nodes           {}\n", m.counts.nodes);
+    out += fmt::format("elements        {} beams, {} bars (droppers and steady arms), {} spring-dampers\n", m.counts.beams,
+                       m.counts.bars, m.counts.springs);
+    out += fmt::format("DOFs            {} free\n", m.counts.dofs);
+    out += fmt::format("ends            {}\n", c.catenary.ends.termination);
+    out += fmt::format("wave speed      C = sqrt(T/rho) = {:.2f} m/s ({:.1f} km/h) on the contact wire\n", C, C * 3.6);
+    out += fmt::format("EN 50119 check  speed {:.1f} km/h = {:.3f} C {} 0.7 C: {}\n", V * 3.6, V / C,
+                       V < 0.7 * C ? "<" : ">=", V < 0.7 * C ? "pass" : "FAIL");
+    out += fmt::format("initialisation  {} mesh update(s), {:.3f} s; contact wire deviation from design: "
+                       "{:.2e} mm at droppers, {:.2e} mm at supports (limit 0.1 mm)\n",
+                       m.init.geometry_iterations, m.init.seconds, m.init.max_deviation_droppers_m * 1e3,
+                       m.init.max_deviation_supports_m * 1e3);
+    out += fmt::format("dropper tension {:.1f} – {:.1f} N (static)\n", m.init.min_dropper_tension_N,
+                       m.init.max_dropper_tension_N);
+    out += fmt::format("pantographs     {}\n", c.pantographs.size());
+    for (const PantographConfig& pc : c.pantographs)
+        out += fmt::format("  {}: {} stages, static force {:.1f} N, offset {:.1f} m\n", pc.name, pc.stages.size(),
+                           pc.static_force, pc.offset);
+    return out;
+}
+
+std::string statistics_table(const io::Summary& s) {
+    std::string out;
+    for (const io::PantographSummary& p : s.pantographs) {
+        out += fmt::format("pantograph {}  window {:.1f}–{:.1f} m  ({} samples, {})\n", p.name, p.window_from_m,
+                           p.window_to_m, p.stats.samples, s.filter);
+        out += fmt::format("  mean Fm                {:9.2f} N   (EN 50367 target {:.1f} N)\n", p.stats.mean_N,
+                           p.en50367.mean_target_N);
+        out += fmt::format("  standard deviation     {:9.2f} N\n", p.stats.std_N);
+        out += fmt::format("  statistical max Fm+3s  {:9.2f} N\n", p.stats.stat_max_N);
+        out += fmt::format("  statistical min Fm-3s  {:9.2f} N\n", p.stats.stat_min_N);
+        out += fmt::format("  actual max             {:9.2f} N\n", p.stats.max_N);
+        out += fmt::format("  actual min             {:9.2f} N\n", p.stats.min_N);
+        out += fmt::format("  loss of contact        {:9.3f} %\n", p.stats.loss_of_contact_percent);
+        out += fmt::format("  max uplift at support  {:9.2f} mm  (at {:.1f} m)\n", p.max_uplift_at_support_m * 1e3,
+                           p.max_uplift_support_s_m);
+        for (const auto& c : p.en50367.criteria)
+            out += fmt::format("  EN 50367 {:<28} {:>10.3f} {:<12} {}\n", c.quantity, c.value, c.rule,
+                               c.pass ? "pass" : "FAIL");
+    }
+    return out;
+}
+
+io::Summary run_case(const std::string& case_path, const std::string& out_dir, bool quiet) {
+    io::ensure_output_directory(out_dir);
+    const Prepared prep = prepare(case_path);
+    Progress progress(fmt::format("run {}", std::filesystem::path(case_path).filename().string()),
+                      quiet ? Progress::Mode::Quiet : Progress::Mode::Auto);
+    const models::RunResult r = models::run_pantograph_catenary(
+        prep.kase, *prep.track, prep.catenary, [&](double done, double total) { progress.update(done, total); });
+    progress.finish();
+    io::Summary s = assess(prep, r);
+    for (std::size_t p = 0; p < r.pantographs.size(); ++p) {
+        const models::PantographRecord& rec = r.pantographs[p];
+        const std::vector<double> filt = filtered_force(prep.kase, r, p);
+        io::write_csv((std::filesystem::path(out_dir) / fmt::format("contact_force_{}.csv", rec.name)).string(),
+                      {{"time_s", &rec.time_s}, {"position_m", &rec.position_m}, {"force_raw_N", &rec.force_N},
+                       {"force_filtered_N", &filt}});
+    }
+    // summary.json last: its presence with "complete": true marks a finished run.
+    io::write_summary((std::filesystem::path(out_dir) / "summary.json").string(), s);
+    if (!r.complete) throw NumericalError(r.stop_reason + " (results so far are kept, marked incomplete)");
+    return s;
+}
+
+}  // namespace railcosim::app

@@ -1,0 +1,74 @@
+#include "app/validate.hpp"
+
+#include <cstdio>
+#include <filesystem>
+#include <fmt/format.h>
+
+#include "app/pipeline.hpp"
+
+namespace railcosim::app {
+
+const std::vector<AcceptanceRange>& en50318_ranges(int speed_kmh) {
+    // EN 50318:2002 step 1, spans 5 and 6, force filtered 0–20 Hz (thesis Table 11.1) [V].
+    static const std::vector<AcceptanceRange> r250 = {
+        {"mean contact force", "N", 110, 120},        {"standard deviation", "N", 26, 31},
+        {"statistical maximum", "N", 190, 210},       {"statistical minimum", "N", 20, 40},
+        {"actual maximum", "N", 175, 210},            {"actual minimum", "N", 50, 75},
+        {"maximum uplift at support", "mm", 48, 55},  {"percentage of loss of contact", "%", 0, 0}};
+    static const std::vector<AcceptanceRange> r300 = {
+        {"mean contact force", "N", 110, 120},        {"standard deviation", "N", 32, 40},
+        {"statistical maximum", "N", 210, 230},       {"statistical minimum", "N", -5, 20},
+        {"actual maximum", "N", 190, 225},            {"actual minimum", "N", 30, 55},
+        {"maximum uplift at support", "mm", 55, 65},  {"percentage of loss of contact", "%", 0, 0}};
+    if (speed_kmh == 250) return r250;
+    if (speed_kmh == 300) return r300;
+    throw std::invalid_argument("EN 50318 defines the reference case at 250 and 300 km/h only");
+}
+
+std::vector<ValidationRow> validate_en50318(const io::PantographSummary& p, int speed_kmh) {
+    const post::ContactForceStatistics& s = p.stats;
+    const double values[] = {s.mean_N, s.std_N, s.stat_max_N, s.stat_min_N, s.max_N, s.min_N,
+                             p.max_uplift_at_support_m * 1e3, s.loss_of_contact_percent};
+    std::vector<ValidationRow> rows;
+    const auto& ranges = en50318_ranges(speed_kmh);
+    for (std::size_t i = 0; i < ranges.size(); ++i) {
+        const AcceptanceRange& a = ranges[i];
+        const double v = values[i];
+        rows.push_back({a.quantity, a.unit, a.lo, a.hi, v, v >= a.lo && v <= a.hi});
+    }
+    return rows;
+}
+
+int run_en50318_validation(const std::string& examples_dir, const std::string& out_dir, bool json, bool quiet) {
+    nlohmann::json j;
+    bool all = true;
+    std::string table = fmt::format("EN 50318:2002 step 1 reference case (contact force 0-20 Hz, spans 5 and 6)\n"
+                                    "{:<32} {:>5} {:>16} {:>10}  {}\n",
+                                    "quantity", "unit", "range", "value", "result");
+    for (int speed : {250, 300}) {
+        const std::string file = (std::filesystem::path(examples_dir) / "en50318" / fmt::format("{}kmh.yaml", speed)).string();
+        const std::string dir = (std::filesystem::path(out_dir) / fmt::format("{}kmh", speed)).string();
+        const io::Summary s = run_case(file, dir, quiet);
+        const auto rows = validate_en50318(s.pantographs.at(0), speed);
+        nlohmann::json js;
+        bool pass = true;
+        table += fmt::format("-- {} km/h ({})\n", speed, file);
+        for (const ValidationRow& r : rows) {
+            pass = pass && r.pass;
+            table += fmt::format("{:<32} {:>5} {:>7.1f} – {:<6.1f} {:>10.2f}  {}\n", r.quantity, r.unit, r.lo, r.hi,
+                                 r.value, r.pass ? "pass" : "FAIL");
+            js["quantities"].push_back({{"quantity", r.quantity}, {"unit", r.unit}, {"range", {r.lo, r.hi}},
+                                        {"value", r.value}, {"pass", r.pass}});
+        }
+        js["pass"] = pass;
+        js["case"] = file;
+        j[fmt::format("{}kmh", speed)] = js;
+        all = all && pass;
+    }
+    j["pass"] = all;
+    table += fmt::format("overall: {}\n", all ? "PASS, every quantity inside the EN 50318 ranges" : "FAIL");
+    std::fputs(json ? (j.dump(2) + "\n").c_str() : table.c_str(), stdout);
+    return all ? 0 : 1;
+}
+
+}  // namespace railcosim::app

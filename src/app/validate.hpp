@@ -1,0 +1,34 @@
+// `railcosim validate en50318`: the EN 50318:2002 step-1 reference case at 250 and 300 km/h against
+// the standard's acceptance ranges (thesis Table 11.1; ../shared/data/en50318-2002.md).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "io/summary.hpp"
+
+namespace railcosim::app {
+
+struct AcceptanceRange {
+    std::string quantity, unit;
+    double lo, hi;
+};
+
+// The ranges of EN 50318:2002 Table A.? as reproduced in thesis Table 11.1 (both speeds).
+const std::vector<AcceptanceRange>& en50318_ranges(int speed_kmh);
+
+struct ValidationRow {
+    std::string quantity, unit;
+    double lo, hi, value;
+    bool pass;
+};
+
+std::vector<ValidationRow> validate_en50318(const io::PantographSummary& p, int speed_kmh);
+
+// Runs both cases (examples_dir/en50318/{250,300}kmh.yaml), writes their outputs under out_dir,
+// prints the table (or JSON) to stdout, returns the exit status (0 = every quantity in range).
+int run_en50318_validation(const std::string& examples_dir, const std::string& out_dir, bool json, bool quiet);
+
+}  // namespace railcosim::app

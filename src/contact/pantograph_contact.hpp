@@ -1,0 +1,97 @@
+// Pantograph–catenary penalty contact, evaluated on the FE side (thesis §7.1, §8.1.1).
+//
+// Geometry (Eq. 7.1–7.8): the contact strip is the segment a–b on top of the pantograph head,
+// with unit normal n (up, normal to the strip's flat surface). The candidate contact point c is
+// on the centreline of the deformed contact wire, at the element whose projection on the
+// running plane crosses the strip line (Eq. 7.5–7.6); its position uses the beam shape
+// functions (Eq. 7.3). The gap between the wire's lower surface and the strip is
+//     g = n·(r_c − r_a) − r_cw,      penetration δ = −g,
+// which is the thesis's δ for the flat strip and cylindrical wire. The force on the wire is
+// f_n·n applied at c, distributed to the element's nodes with N(ξ)ᵀ (Eq. 7.10); the strip gets
+// −f_n·n at the point d on a–b below c (Eq. 7.11).
+//
+// Force laws:
+//   penalty: f_n = K δ for δ > 0 (Eq. 7.9);
+//   hertz:   f_n = K δⁿ [1 + 3(1−e²)/4 · δ̇/δ̇⁽⁻⁾] (Eq. 11.11, Lankarani–Nikravesh), δ̇⁽⁻⁾ the
+//            approach speed when the contact began. The speed is floored at 1 mm/s so that a
+//            contact that starts at rest does not divide by zero; the damping term is clamped
+//            so the force never becomes negative (a penalty contact cannot pull).
+#pragma once
+
+#include <Eigen/Dense>
+#include <array>
+#include <vector>
+
+#include "fem/model.hpp"
+
+namespace railcosim::contact {
+
+struct StripState {
+    Eigen::Vector3d p_a_W, p_b_W;  // strip ends (thesis a, b)
+    Eigen::Vector3d v_a_W, v_b_W;  // their velocities
+    Eigen::Vector3d n_W;           // unit normal of the strip surface (up)
+};
+
+struct ContactLaw {
+    enum class Kind { Penalty, Hertz } kind = Kind::Penalty;
+    double stiffness = 0.0;    // N/m (penalty) or N/m^exponent (hertz)
+    double exponent = 1.5;
+    double restitution = 1.0;
+};
+
+// Per-contact memory (Hertz approach speed; last element for a local search).
+struct ContactMemory {
+    int last_element = -1;
+    bool was_in_contact = false;
+    double approach_speed = 0.0;  // m/s, δ̇ at the start of the current contact
+};
+
+struct ContactResult {
+    bool element_found = false;  // the strip line crosses the wire inside the strip
+    bool in_contact = false;
+    int element = -1;            // index into the wire's element chain
+    double xi = 0.0;             // parameter along that element, [0, 1]
+    double lambda_m = 0.0;       // position of the contact along the strip from end a
+    double penetration_m = 0.0;  // δ (negative: gap)
+    double penetration_rate = 0.0;
+    double force_N = 0.0;        // f_n ≥ 0
+    Eigen::Vector3d p_wire_W = Eigen::Vector3d::Zero();   // c, on the wire centreline
+    Eigen::Vector3d p_strip_W = Eigen::Vector3d::Zero();  // d, on the strip
+    std::array<int, 12> dofs{};  // free DOFs of the element (−1: fixed)
+    Eigen::Matrix<double, 12, 1> nodal_forces = Eigen::Matrix<double, 12, 1>::Zero();  // Eq. 7.10
+};
+
+// A contact wire as a chain of beam elements (indices into FeModel::beams) ordered along the line.
+class WireContact {
+public:
+    WireContact(const fem::FeModel& model, const fem::FeSystem& sys, std::vector<int> beam_chain,
+                double wire_radius_m, ContactLaw law);
+
+    // Evaluate the contact for displacement d / velocity v (free DOFs) and the strip state.
+    // `memory` is read for the search start and updated with commit().
+    ContactResult evaluate(const Eigen::VectorXd& d, const Eigen::VectorXd& v, const StripState& strip,
+                           const ContactMemory& memory) const;
+    // Accept a converged result into the memory (call once per time step).
+    static void commit(const ContactResult& r, ContactMemory& memory);
+
+    const std::vector<int>& chain() const { return chain_; }
+
+private:
+    struct Element {
+        int beam;
+        std::array<int, 12> dofs;
+        Eigen::Vector3d p_i0, p_j0;
+        double L;
+        Eigen::Matrix3d R_WL;
+    };
+    bool intersect(const Element& e, const Eigen::VectorXd& d, const StripState& s, double& xi, double& lambda) const;
+    const fem::FeSystem& sys_;
+    std::vector<int> chain_;
+    std::vector<Element> elements_;
+    double radius_;
+    ContactLaw law_;
+};
+
+double contact_force(const ContactLaw& law, double penetration_m, double penetration_rate, double approach_speed);
+
+}  // namespace railcosim::contact

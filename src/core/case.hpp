@@ -1,0 +1,176 @@
+// The case: plain configuration structs, filled by io/case_loader from a YAML case file.
+//
+// Everything here is in SI units (m, kg, s, N, rad); the loader converts the unit-carrying
+// strings of the case file ("300 km/h", "22 kN", "1.35 kg/m"). A default value here is the
+// default of the case file; a field documented "required" has no meaningful default and the
+// loader refuses a case without it. The YAML key of each field is its name unless stated.
+//
+// These structs carry no behaviour: models/ turns them into FE and MB models.
+#pragma once
+
+#include <optional>
+#include <string>
+#include <vector>
+
+namespace railcosim {
+
+// Where a value came from in the case file, for error messages raised after loading
+// (e.g. a dropper outside its span found by the catenary builder).
+struct SourceRef {
+    std::string file;
+    int line = 0;
+    std::string key;
+};
+
+// track: the track geometry. Only straight track in this version.
+struct TrackConfig {
+    std::string type = "straight";  // "straight"
+    double heading_rad = 0.0;       // key "heading", angle of the track tangent from world x, about z
+};
+
+// A tensioned wire (contact, messenger).
+struct WireConfig {
+    double mass_per_length = 0.0;    // kg/m, required
+    double tension = 0.0;            // N, required, > 0
+    double bending_stiffness = 0.0;  // N·m², EI, required
+    double axial_stiffness = 0.0;    // N, EA, required
+    double area = 0.0;               // m², cross-section; gives the contact radius r = sqrt(A/π); required
+    double claw_mass = 0.0;          // kg, lumped mass at each dropper clamp on this wire
+    SourceRef source;
+};
+
+struct DropperConfig {
+    // Positions of the droppers measured from the support at the start of each span, m. Required.
+    std::vector<double> positions;
+    // Design pre-sag of the contact wire at each dropper, m, positive downwards; same length as
+    // positions, or empty for no pre-sag.
+    std::vector<double> presag;
+    double stiffness = 0.0;          // N/m, axial stiffness in tension k = EA/L; one of stiffness / axial_stiffness
+    double axial_stiffness = 0.0;    // N, EA; the stiffness of each dropper is EA / its length
+    double compression_stiffness_ratio = 0.0;  // residual stiffness in compression, as a fraction of k
+    double mass_per_length = 0.0;    // kg/m
+    SourceRef source;
+};
+
+struct SteadyArmConfig {
+    double length = 1.0;             // m, from the hinge on the cantilever to the contact wire
+    double mass = 0.0;               // kg, whole arm (half lumped at each end; the hinge end is fixed)
+    double registration_mass = 0.0;  // kg, clamp at the contact wire
+    double axial_stiffness = 10.0e6; // N, EA of the arm (aluminium tube ~70 GPa x 150 mm²)
+};
+
+struct MessengerSupportConfig {
+    double vertical_stiffness = 0.0;   // N/m; 0 means pinned (rigid)
+    double vertical_damping = 0.0;     // N·s/m
+    double mass = 0.0;                 // kg, lumped at the messenger support node (clamp)
+};
+
+// Rayleigh damping C = alpha·M + beta·K (thesis Eq. 5.6–5.7, written with alpha on M as in
+// Eq. 16.6). Global, with optional per-element-type overrides.
+struct RayleighConfig {
+    double alpha = 0.0;  // 1/s (mass-proportional)
+    double beta = 0.0;   // s (stiffness-proportional)
+};
+
+struct DampingConfig {
+    RayleighConfig global;
+    std::optional<RayleighConfig> contact_wire, messenger_wire, droppers, steady_arms;
+};
+
+// ends: what happens at the two ends of the wires.
+struct EndsConfig {
+    // "absorbing": each wire end carries a dashpot c = sqrt(T·ρ) on its transverse motion, the
+    // impedance of a semi-infinite tensioned string, so transverse waves leave the model without
+    // reflecting (DESIGN choice; thesis §11.5.2 uses spring-dampers at the ends).
+    // "pinned": the wire ends are pinned (reflecting).
+    std::string termination = "absorbing";
+    int entry_spans = 0;  // extra spans before the modelled ones (no contact expected there)
+    int exit_spans = 0;   // extra spans after
+};
+
+struct MeshConfig {
+    int elements_between_droppers = 6;  // minimum beam elements per wire between attachment points (§5.1.2)
+};
+
+struct CatenaryConfig {
+    int spans = 0;                       // required, number of spans (not counting entry/exit spans)
+    double span_length = 0.0;            // m, required
+    double contact_wire_height = 0.0;    // m above the running surface, required
+    double encumbrance = 0.0;            // m, messenger above contact wire at the supports, required
+    std::vector<double> stagger = {0.0}; // m, lateral offset of the contact wire at successive supports (cycled)
+    WireConfig contact_wire;
+    WireConfig messenger_wire;
+    DropperConfig droppers;
+    SteadyArmConfig steady_arm;
+    MessengerSupportConfig messenger_support;
+    DampingConfig damping;
+    EndsConfig ends;
+    MeshConfig mesh;
+    SourceRef source;
+};
+
+struct PantographStageConfig {
+    double mass = 0.0;       // kg
+    double stiffness = 0.0;  // N/m, spring to the stage below (stage 1: to the base)
+    double damping = 0.0;    // N·s/m, damper to the stage below
+};
+
+struct PantographConfig {
+    std::string name = "pantograph";
+    std::string model = "lumped";                // "lumped"
+    std::vector<PantographStageConfig> stages;   // stage 1 first (lowest, on the base); last carries the strip
+    double static_force = 0.0;                   // N, static uplift on stage 1, required
+    double roof_height = 4.0;                    // m, base height above the running surface
+    double strip_length = 1.2;                   // m, usable length of the contact strip (thesis Eq. 7.2, l_cs)
+    double offset = 0.0;                         // m, distance behind the first pantograph (train layout)
+    SourceRef source;
+};
+
+struct ContactConfig {
+    std::string model = "penalty";  // "penalty" (linear K·δ, Eq. 7.9) or "hertz" (Eq. 11.11)
+    double stiffness = 0.0;         // N/m (penalty) or N/m^n (hertz), required
+    double exponent = 1.5;          // n of Eq. 11.11 (hertz only)
+    double restitution = 1.0;       // e of Eq. 11.11 (hertz only); 1 = no hysteresis damping
+    SourceRef source;
+};
+
+struct SimulationConfig {
+    double speed = 0.0;             // m/s (case file: km/h), required
+    double time_step = 0.0;         // s, Newmark fixed step; 0 = choose the default (see docs/convergence.md)
+    double start_position = 0.0;    // m along the track where the (first) pantograph starts
+    double end_position = 0.0;      // m; 0 = the end of the last modelled span (before exit spans)
+    double tolerance = 1e-9;        // m, displacement tolerance of the per-step nonlinear iterations
+    int max_iterations = 20;        // per step
+};
+
+struct AnalysisConfig {
+    // Window either by spans (1-based, inclusive, counted from the first modelled span, not the
+    // entry spans) or by distance along the track. Exactly one form is given.
+    int first_span = 0, last_span = 0;
+    double from = 0.0, to = 0.0;    // m
+    double filter_cutoff = 20.0;    // Hz, zero-phase low-pass (EN 50367)
+    int filter_order = 4;           // Butterworth order of each pass (applied forwards and backwards)
+    std::string supply = "AC";      // EN 50367 mean force target: "AC", "DC3kV", "DC1.5kV"
+    double max_uplift_limit = 0.12; // m, EN 50367 design-specific uplift limit at steady arms
+};
+
+struct OutputConfig {
+    double sample_interval = 0.0;   // s; 0 = every time step
+};
+
+struct Case {
+    int schema_version = 1;         // key "schema": "railcosim.case/1"
+    std::string name;
+    std::string description;
+    std::string file;               // path of the case file (set by the loader)
+    std::string text;               // the YAML text as read (set by the loader)
+    TrackConfig track;
+    CatenaryConfig catenary;
+    std::vector<PantographConfig> pantographs;
+    ContactConfig contact;
+    SimulationConfig simulation;
+    AnalysisConfig analysis;
+    OutputConfig output;
+};
+
+}  // namespace railcosim

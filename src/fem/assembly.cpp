@@ -1,0 +1,244 @@
+// Sparse assembly of M, C, K and the constant loads over the free DOFs (thesis §5.3, Eq. 5.4–5.8).
+#include <algorithm>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "core/error.hpp"
+#include "fem/model.hpp"
+
+namespace railcosim::fem {
+namespace {
+
+using Triplets = std::vector<Eigen::Triplet<double>>;
+
+struct Accumulator {
+    Triplets M, C, K;
+    Eigen::VectorXd f;
+    std::vector<char> touched;  // DOF has stiffness or mass
+
+    template <class Mat, std::size_t N>
+    void add(Triplets& t, const std::array<int, N>& dofs, const Mat& m) {
+        for (std::size_t a = 0; a < N; ++a) {
+            for (std::size_t b = 0; b < N; ++b) {
+                const double v = m(static_cast<int>(a), static_cast<int>(b));
+                if (v != 0.0) t.emplace_back(dofs[a], dofs[b], v);
+            }
+            if (m(static_cast<int>(a), static_cast<int>(a)) != 0.0) touched[static_cast<std::size_t>(dofs[a])] = 1;
+        }
+    }
+};
+
+std::array<int, 12> beam_full_dofs(int i, int j) {
+    std::array<int, 12> d{};
+    for (int k = 0; k < 6; ++k) {
+        d[static_cast<std::size_t>(k)] = kDofsPerNode * i + k;
+        d[static_cast<std::size_t>(k + 6)] = kDofsPerNode * j + k;
+    }
+    return d;
+}
+
+std::array<int, 6> bar_full_dofs(int i, int j) {
+    std::array<int, 6> d{};
+    for (int k = 0; k < 3; ++k) {
+        d[static_cast<std::size_t>(k)] = kDofsPerNode * i + k;
+        d[static_cast<std::size_t>(k + 3)] = kDofsPerNode * j + k;
+    }
+    return d;
+}
+
+const Rayleigh& group(const FeModel& m, int g) {
+    RAILCOSIM_CHECK(g >= 0 && g < static_cast<int>(m.damping_groups.size()), "damping group index");
+    return m.damping_groups[static_cast<std::size_t>(g)];
+}
+
+SparseMatrix to_rows(const Triplets& t, const std::vector<int>& row_of, const std::vector<int>& col_of, int rows, int cols) {
+    Triplets r;
+    for (const auto& e : t) {
+        const int a = row_of[static_cast<std::size_t>(e.row())], b = col_of[static_cast<std::size_t>(e.col())];
+        if (a >= 0 && b >= 0) r.emplace_back(a, b, e.value());
+    }
+    SparseMatrix S(rows, cols);
+    S.setFromTriplets(r.begin(), r.end());
+    S.makeCompressed();
+    return S;
+}
+
+SparseMatrix to_free(const Triplets& t, const std::vector<int>& dof_of, int n) {
+    Triplets r;
+    r.reserve(t.size());
+    for (const auto& e : t) {
+        const int a = dof_of[static_cast<std::size_t>(e.row())], b = dof_of[static_cast<std::size_t>(e.col())];
+        if (a >= 0 && b >= 0) r.emplace_back(a, b, e.value());
+    }
+    SparseMatrix S(n, n);
+    S.setFromTriplets(r.begin(), r.end());  // sums duplicates
+    S.makeCompressed();
+    return S;
+}
+
+}  // namespace
+
+FeSystem assemble(const FeModel& model) {
+    const int nfull = model.total_dofs();
+    Accumulator acc;
+    acc.f = Eigen::VectorXd::Zero(nfull);
+    acc.touched.assign(static_cast<std::size_t>(nfull), 0);
+    const auto nodes = static_cast<int>(model.nodes.size());
+    auto check_node = [&](int n, const char* what) {
+        RAILCOSIM_CHECK(n >= 0 && n < nodes, fmt::format("{} refers to node {} of {}", what, n, nodes));
+    };
+
+    for (const Beam& b : model.beams) {
+        check_node(b.i, "beam"); check_node(b.j, "beam");
+        const Eigen::Vector3d& pi = model.nodes[static_cast<std::size_t>(b.i)].p0_W;
+        const Eigen::Vector3d& pj = model.nodes[static_cast<std::size_t>(b.j)].p0_W;
+        const double L = (pj - pi).norm();
+        RAILCOSIM_CHECK(L > 0.0, "zero-length beam");
+        const Eigen::Matrix3d R_WL = beam_local_frame(pi, pj, b.v_ref_W);
+        Mat12 K_loc = beam_stiffness_local(L, b.section);
+        if (b.geometric_stiffness && b.tension_N != 0.0) K_loc += b.tension_N * beam_geometric_stiffness_local(L);
+        const Mat12 K = to_world(K_loc, R_WL);
+        const Mat12 M = to_world(beam_consistent_mass_local(L, b.section), R_WL);
+        const Rayleigh& r = group(model, b.damping_group);
+        const auto dofs = beam_full_dofs(b.i, b.j);
+        acc.add(acc.K, dofs, K);
+        acc.add(acc.M, dofs, M);
+        if (r.alpha != 0.0 || r.beta != 0.0) acc.add(acc.C, dofs, Mat12(r.alpha * M + r.beta * K));
+        // Pre-stress and gravity (consistent nodal loads of a uniform line load w: wL/2 and wL²/12).
+        const Eigen::Vector3d e = (pj - pi) / L;
+        const Eigen::Vector3d w = b.section.mass_per_length * model.gravity_W;  // N/m
+        const Eigen::Vector3d w_perp = w - w.dot(e) * e;
+        const Eigen::Vector3d m_end = L * L / 12.0 * e.cross(w_perp);  // moment at node i; −m_end at j
+        for (int k = 0; k < 3; ++k) {
+            acc.f[kDofsPerNode * b.i + k] += b.tension_N * e[k] + 0.5 * L * w[k];
+            acc.f[kDofsPerNode * b.j + k] += -b.tension_N * e[k] + 0.5 * L * w[k];
+            acc.f[kDofsPerNode * b.i + 3 + k] += m_end[k];
+            acc.f[kDofsPerNode * b.j + 3 + k] -= m_end[k];
+        }
+    }
+
+    for (const Bar& b : model.bars) {
+        check_node(b.i, "bar"); check_node(b.j, "bar");
+        const Eigen::Vector3d& pi = model.nodes[static_cast<std::size_t>(b.i)].p0_W;
+        const Eigen::Vector3d& pj = model.nodes[static_cast<std::size_t>(b.j)].p0_W;
+        const double L = (pj - pi).norm();
+        RAILCOSIM_CHECK(L > 0.0, "zero-length bar");
+        const Eigen::Matrix<double, 6, 6> K =
+            bar_stiffness_world(pi, pj, b.k_axial_N_per_m, b.geometric_stiffness ? b.tension_N : 0.0);
+        Eigen::Matrix<double, 6, 6> M = Eigen::Matrix<double, 6, 6>::Zero();
+        for (int k = 0; k < 3; ++k) {
+            M(k, k) = M(k + 3, k + 3) = b.mass_kg / 3.0;
+            M(k, k + 3) = M(k + 3, k) = b.mass_kg / 6.0;
+        }
+        const Rayleigh& r = group(model, b.damping_group);
+        const auto dofs = bar_full_dofs(b.i, b.j);
+        acc.add(acc.K, dofs, K);
+        acc.add(acc.M, dofs, M);
+        if (r.alpha != 0.0 || r.beta != 0.0) acc.add(acc.C, dofs, Eigen::Matrix<double, 6, 6>(r.alpha * M + r.beta * K));
+        const Eigen::Vector3d e = (pj - pi) / L;
+        for (int k = 0; k < 3; ++k) {
+            acc.f[kDofsPerNode * b.i + k] += b.tension_N * e[k] + 0.5 * b.mass_kg * model.gravity_W[k];
+            acc.f[kDofsPerNode * b.j + k] += -b.tension_N * e[k] + 0.5 * b.mass_kg * model.gravity_W[k];
+        }
+    }
+
+    for (const SpringDamper& s : model.springs) {
+        check_node(s.i, "spring");
+        if (s.j >= 0) check_node(s.j, "spring");
+        for (int k = 0; k < 6; ++k) {
+            const int a = kDofsPerNode * s.i + k;
+            const double kk = s.stiffness[static_cast<std::size_t>(k)], cc = s.damping[static_cast<std::size_t>(k)];
+            acc.f[a] += s.preload[static_cast<std::size_t>(k)];
+            if (kk != 0.0) { acc.K.emplace_back(a, a, kk); acc.touched[static_cast<std::size_t>(a)] = 1; }
+            if (cc != 0.0) acc.C.emplace_back(a, a, cc);
+            if (s.j >= 0) {
+                const int b = kDofsPerNode * s.j + k;
+                acc.f[b] -= s.preload[static_cast<std::size_t>(k)];
+                if (kk != 0.0) {
+                    acc.K.emplace_back(b, b, kk); acc.K.emplace_back(a, b, -kk); acc.K.emplace_back(b, a, -kk);
+                    acc.touched[static_cast<std::size_t>(b)] = 1;
+                }
+                if (cc != 0.0) { acc.C.emplace_back(b, b, cc); acc.C.emplace_back(a, b, -cc); acc.C.emplace_back(b, a, -cc); }
+            }
+        }
+    }
+
+    const Rayleigh& r0 = group(model, 0);
+    for (const LumpedMass& m : model.masses) {
+        check_node(m.node, "lumped mass");
+        for (int k = 0; k < 3; ++k) {
+            const int a = kDofsPerNode * m.node + k;
+            acc.M.emplace_back(a, a, m.mass_kg);
+            if (r0.alpha != 0.0) acc.C.emplace_back(a, a, r0.alpha * m.mass_kg);
+            acc.f[a] += m.mass_kg * model.gravity_W[k];
+            acc.touched[static_cast<std::size_t>(a)] = 1;
+        }
+    }
+
+    FeSystem sys;
+    std::vector<char> fixed(static_cast<std::size_t>(nfull), 0);
+    for (const Constraint& c : model.constraints) {
+        check_node(c.node, "constraint");
+        for (int k = 0; k < 6; ++k)
+            if (c.fixed[static_cast<std::size_t>(k)]) fixed[static_cast<std::size_t>(kDofsPerNode * c.node + k)] = 1;
+    }
+    sys.dof_of.assign(static_cast<std::size_t>(nfull), -1);
+    for (int a = 0; a < nfull; ++a) {
+        if (!fixed[static_cast<std::size_t>(a)] && acc.touched[static_cast<std::size_t>(a)]) {
+            sys.dof_of[static_cast<std::size_t>(a)] = sys.n++;
+            sys.full_of.push_back(a);
+        }
+    }
+    sys.M = to_free(acc.M, sys.dof_of, sys.n);
+    sys.C = to_free(acc.C, sys.dof_of, sys.n);
+    sys.K = to_free(acc.K, sys.dof_of, sys.n);
+    sys.f_const.resize(sys.n);
+    for (int a = 0; a < sys.n; ++a) sys.f_const[a] = acc.f[sys.full_of[static_cast<std::size_t>(a)]];
+    std::vector<int> fixed_row(static_cast<std::size_t>(nfull), -1);
+    for (int a = 0; a < nfull; ++a) {
+        if (fixed[static_cast<std::size_t>(a)] && acc.touched[static_cast<std::size_t>(a)]) {
+            fixed_row[static_cast<std::size_t>(a)] = static_cast<int>(sys.fixed_full.size());
+            sys.fixed_full.push_back(a);
+        }
+    }
+    const int nf = static_cast<int>(sys.fixed_full.size());
+    sys.K_fixed = to_rows(acc.K, fixed_row, sys.dof_of, nf, sys.n);
+    sys.f_fixed.resize(nf);
+    for (int r = 0; r < nf; ++r) sys.f_fixed[r] = acc.f[sys.fixed_full[static_cast<std::size_t>(r)]];
+    return sys;
+}
+
+std::array<int, 6> bar_free_dofs(const FeSystem& sys, const Bar& bar) {
+    std::array<int, 6> d = bar_full_dofs(bar.i, bar.j);
+    for (int& x : d) x = sys.dof_of[static_cast<std::size_t>(x)];
+    return d;
+}
+
+std::array<int, 12> beam_free_dofs(const FeSystem& sys, const Beam& beam) {
+    std::array<int, 12> d = beam_full_dofs(beam.i, beam.j);
+    for (int& x : d) x = sys.dof_of[static_cast<std::size_t>(x)];
+    return d;
+}
+
+Eigen::Vector3d node_translation(const FeSystem& sys, const Eigen::VectorXd& d, int node) {
+    Eigen::Vector3d u;
+    for (int k = 0; k < 3; ++k) {
+        const int a = sys.free_dof(node, k);
+        u[k] = a >= 0 ? d[a] : 0.0;
+    }
+    return u;
+}
+
+Eigen::Vector3d support_reaction(const FeSystem& sys, const Eigen::VectorXd& d, int node) {
+    Eigen::Vector3d R = Eigen::Vector3d::Zero();
+    for (int k = 0; k < 3; ++k) {
+        const int full = kDofsPerNode * node + k;
+        const auto it = std::lower_bound(sys.fixed_full.begin(), sys.fixed_full.end(), full);
+        if (it == sys.fixed_full.end() || *it != full) continue;
+        const auto row = static_cast<int>(it - sys.fixed_full.begin());
+        R[k] = (sys.K_fixed * d)[row] - sys.f_fixed[row];
+    }
+    return R;
+}
+
+}  // namespace railcosim::fem

@@ -1,0 +1,72 @@
+// Linear solvers over an assembled FeSystem: a factorised SPD matrix (CHOLMOD), the static
+// solution and the Newmark average-acceleration integrator (thesis §5.3, Eq. 11.4–11.8).
+//
+// Integrator contract (DESIGN.md §3, "a narrow integrator contract"): the structure gives
+// M, C, K and constant loads f_const; the caller supplies the nonlinear forces f_nl (dropper
+// slack compensation Eq. 5.10, contact Eq. 5.9) for a trial state. One step is
+//
+//     predict(state)                      d̃ = d + Δt v + Δt²/2 (1−2β) a,  ṽ = v + Δt (1−γ) a
+//     repeat: trial = solve(f_nl(trial))  (M + γΔt C + βΔt² K) a' = f_const + f_nl − C ṽ − K d̃
+//                                         d' = d̃ + βΔt² a',  v' = ṽ + γΔt a'
+//     until the trial converges; state = trial
+//
+// The effective matrix is factorised once, in the constructor. β = 1/4, γ = 1/2 (trapezoidal
+// rule) is unconditionally stable and second-order accurate; other values are accepted for
+// studies. No allocation happens in predict() or solve().
+#pragma once
+
+#include <Eigen/Dense>
+#include <memory>
+
+#include "fem/model.hpp"
+
+namespace railcosim::fem {
+
+// A sparse symmetric positive definite matrix, factorised once (CHOLMOD, simplicial LDLᵀ:
+// no BLAS threads, so the result is bit-for-bit repeatable).
+class FactorisedSpd {
+public:
+    explicit FactorisedSpd(const SparseMatrix& A);
+    ~FactorisedSpd();
+    FactorisedSpd(const FactorisedSpd&) = delete;
+    FactorisedSpd& operator=(const FactorisedSpd&) = delete;
+    // x = A⁻¹ b. x and b may not alias.
+    void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
+    Eigen::MatrixXd solve(const Eigen::MatrixXd& B) const;
+    int size() const { return n_; }
+
+private:
+    struct Impl;
+    std::unique_ptr<Impl> impl_;
+    int n_;
+};
+
+struct FeState {
+    double t = 0.0;
+    Eigen::VectorXd d, v, a;  // free DOFs
+    void resize(int n) { d.setZero(n); v.setZero(n); a.setZero(n); }
+};
+
+class Newmark {
+public:
+    Newmark(const FeSystem& sys, double dt, double beta = 0.25, double gamma = 0.5);
+    double dt() const { return dt_; }
+    // Start a step from `s`: store the predictors and the constant part of the right-hand side.
+    void predict(const FeState& s);
+    // One trial solve with the nonlinear forces f_nl (size n). Writes t, d, v, a of `trial`.
+    void solve(const Eigen::VectorXd& f_nl, FeState& trial);
+    const Eigen::VectorXd& predicted_d() const { return d_pred_; }
+    const Eigen::VectorXd& predicted_v() const { return v_pred_; }
+    // Number of solves with the factorised matrix since construction.
+    long solves() const { return solves_; }
+
+private:
+    const FeSystem& sys_;
+    double dt_, beta_, gamma_;
+    FactorisedSpd A_;
+    Eigen::VectorXd d_pred_, v_pred_, rhs0_, rhs_;
+    double t_next_ = 0.0;
+    long solves_ = 0;
+};
+
+}  // namespace railcosim::fem

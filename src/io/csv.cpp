@@ -1,0 +1,44 @@
+#include "io/csv.hpp"
+
+#include <fmt/format.h>
+#include <openssl/evp.h>
+#include <stdexcept>
+
+#include "io/atomic_file.hpp"
+
+namespace railcosim::io {
+
+std::string to_csv(const std::vector<CsvColumn>& columns) {
+    std::string out;
+    const std::size_t n = columns.empty() ? 0 : columns.front().data->size();
+    for (std::size_t c = 0; c < columns.size(); ++c) {
+        if (columns[c].data->size() != n) throw std::logic_error("CSV columns of different lengths");
+        out += (c ? ", " : "") + columns[c].name;
+    }
+    out += '\n';
+    out.reserve(out.size() + n * columns.size() * 20);
+    for (std::size_t r = 0; r < n; ++r) {
+        for (std::size_t c = 0; c < columns.size(); ++c) {
+            if (c) out += ", ";
+            fmt::format_to(std::back_inserter(out), "{}", (*columns[c].data)[r]);
+        }
+        out += '\n';
+    }
+    return out;
+}
+
+void write_csv(const std::string& path, const std::vector<CsvColumn>& columns) {
+    write_file_atomic(path, to_csv(columns));
+}
+
+std::string sha256_hex(const std::string& text) {
+    unsigned char digest[EVP_MAX_MD_SIZE];
+    unsigned int len = 0;
+    if (EVP_Digest(text.data(), text.size(), digest, &len, EVP_sha256(), nullptr) != 1)
+        throw std::runtime_error("SHA-256 failed");
+    std::string hex;
+    for (unsigned int i = 0; i < len; ++i) hex += fmt::format("{:02x}", digest[i]);
+    return hex;
+}
+
+}  // namespace railcosim::io

@@ -1,0 +1,58 @@
+#include "io/summary.hpp"
+
+#include "io/atomic_file.hpp"
+
+namespace railcosim::io {
+
+nlohmann::json to_json(const Summary& s) {
+    using nlohmann::json;
+    json j;
+    j["schema"] = "railcosim.summary/1";
+    j["case"] = s.case_name;
+    j["case_file"] = s.case_file;
+    j["case_sha256"] = s.case_sha256;
+    j["railcosim_version"] = s.version;
+    j["complete"] = s.complete;
+    if (!s.stop_reason.empty()) j["stop_reason"] = s.stop_reason;
+    j["speed_kmh"] = s.speed_kmh;
+    j["filter"] = s.filter;
+    j["initialisation_max_deviation_m"] = s.init_max_deviation_m;
+    j["pantographs"] = json::array();
+    for (const PantographSummary& p : s.pantographs) {
+        json criteria = json::array();
+        for (const auto& c : p.en50367.criteria)
+            criteria.push_back({{"quantity", c.quantity}, {"rule", c.rule}, {"value", c.value}, {"limit", c.limit},
+                                {"pass", c.pass}});
+        j["pantographs"].push_back({
+            {"name", p.name},
+            {"window_m", {p.window_from_m, p.window_to_m}},
+            {"samples", p.stats.samples},
+            {"mean_N", p.stats.mean_N},
+            {"std_N", p.stats.std_N},
+            {"stat_max_N", p.stats.stat_max_N},
+            {"stat_min_N", p.stats.stat_min_N},
+            {"max_N", p.stats.max_N},
+            {"min_N", p.stats.min_N},
+            {"loss_of_contact_percent", p.stats.loss_of_contact_percent},
+            {"max_uplift_at_support_m", p.max_uplift_at_support_m},
+            {"max_uplift_support_position_m", p.max_uplift_support_s_m},
+            {"en50367", {{"mean_target_N", p.en50367.mean_target_N}, {"pass", p.en50367.pass}, {"criteria", criteria}}},
+        });
+    }
+    const PerformanceSummary& f = s.performance;
+    j["performance"] = {{"wall_s", f.wall_s},
+                        {"simulated_s", f.simulated_s},
+                        {"steps", f.steps},
+                        {"solves", f.solves},
+                        {"dofs", f.dofs},
+                        {"time_step_s", f.time_step_s},
+                        {"real_time_factor", f.simulated_s > 0.0 ? f.wall_s / f.simulated_s : 0.0},
+                        {"initialisation_s", f.initialisation_s},
+                        {"unconverged_steps", f.unconverged_steps},
+                        {"max_iterations_used", f.max_iterations_used}};
+    return j;
+}
+
+void write_summary(const std::string& path, const Summary& s) { write_file_atomic(path, to_json(s).dump(2) + "\n"); }
+
+}  // namespace railcosim::io

@@ -1,0 +1,76 @@
+// Catenary builder and initialiser: layout data (CatenaryConfig) placed on the track geometry
+// (thesis Eq. 5.1–5.2) -> FE mesh (§5.1.2) -> initialised model whose contact wire, loaded by
+// gravity and tension, sits at the design height at every dropper and support (§5.1.3, ch. 14).
+//
+// Layout (simple catenary, one section): supports at s_k = k·L, k = 0..N (N spans including entry
+// and exit spans). At support k the contact wire is at r_t + A_t [0, b_k, h_cw] and the messenger
+// h_e above it (Eq. 5.1–5.2); between supports both wires run straight in plan. At each dropper the
+// contact wire is at h_cw minus the design pre-sag.
+//
+// Mesh: each wire is cut at its attachment points (supports and droppers) and every interval is
+// divided into `elements_between_droppers` Euler–Bernoulli beams with geometric stiffness
+// (Eq. 5.5). Droppers are tension-only bars with consistent mass; claws are lumped masses.
+// Steady arms are hinged bars in tension (pull-off), whose vertical stiffness at the contact wire is
+// the pendulum stiffness T_arm / L_arm from their pre-stress; messenger supports are vertical
+// spring-dampers with the other translations pinned.
+//
+// Initialisation (exact for the linear model, a single Gauss–Newton step per geometry update):
+//  1. supports pinned; the unknowns are the dropper pre-stress forces T0 (equivalently their
+//     unstrained lengths, l0 = l − T0/k). The static response is linear in T0:
+//         K u = f_g + f_t + Σ T0_i h_i,   u = u_0 + Σ T0_i w_i,  w_i = K⁻¹ h_i,
+//     and the conditions ζ·u(contact-wire node of dropper i) = 0 form the square system J T0 = −r
+//     with J built from the factorised K (one multi-right-hand-side solve).
+//  2. the messenger nodes are moved to their computed static position (mesh update) and step 1 is
+//     repeated until the messenger moves less than 0.01 mm, so the linear model is linearised
+//     about the loaded shape;
+//  3. the pins are replaced by steady arms and messenger supports pre-stressed with the pin
+//     reactions (Fig. 5.10), which leaves the static solution unchanged; the final static solve
+//     with the slack iteration gives the reported residual deviation.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/case.hpp"
+#include "fem/model.hpp"
+#include "geometry/track.hpp"
+
+namespace railcosim::models {
+
+struct CatenaryCounts {
+    int spans = 0, droppers = 0, nodes = 0, beams = 0, bars = 0, springs = 0, dofs = 0;
+};
+
+struct InitialisationReport {
+    int geometry_iterations = 0;
+    double max_deviation_droppers_m = 0.0;  // |ζ·u| of the contact wire at droppers after init
+    double max_deviation_supports_m = 0.0;  // same at the supports (steady arms)
+    double min_dropper_tension_N = 0.0;
+    double max_dropper_tension_N = 0.0;
+    double seconds = 0.0;
+};
+
+struct CatenaryModel {
+    fem::FeModel fe;                     // final model (after initialisation)
+    std::vector<int> contact_wire_chain; // beam indices of the contact wire, in track order
+    std::vector<int> cw_support_nodes;   // contact-wire node at each support (steady arm), in order
+    std::vector<double> support_s;       // track position of each support, m
+    std::vector<int> dropper_bars;       // bar indices of the droppers, in order
+    std::vector<double> dropper_s;       // track position of each dropper, m
+    std::vector<int> cw_dropper_nodes;
+    double contact_wire_radius = 0.0;    // m, sqrt(A/π)
+    double first_span_start_s = 0.0;     // track position of the first modelled (non-entry) span
+    double last_span_end_s = 0.0;        // end of the last modelled span
+    double span_length = 0.0;
+    CatenaryCounts counts;
+    InitialisationReport init;
+};
+
+// Builds and initialises. Throws InputError (with the case's SourceRef) for layouts that cannot
+// be built, NumericalError if the initialisation fails (e.g. a dropper would be in compression).
+CatenaryModel build_catenary(const CatenaryConfig& cfg, const geometry::TrackGeometry& track);
+
+// Contact-wire wave speed C = sqrt(T/ρ) (EN 50119; thesis Eq. 12.14 without the bending term).
+double wave_speed(const WireConfig& wire);
+
+}  // namespace railcosim::models

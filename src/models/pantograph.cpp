@@ -1,0 +1,80 @@
+#include "models/pantograph.hpp"
+
+#include "core/error.hpp"
+
+namespace railcosim::models {
+namespace {
+constexpr double kBeta = 0.25, kGamma = 0.5;  // Newmark trapezoidal rule, as the catenary
+}
+
+LumpedPantograph::LumpedPantograph(const PantographConfig& cfg, const geometry::TrackGeometry& track,
+                                   double speed_m_s, double start_s_m, double dt_s, double head_height_m)
+    : name_(cfg.name), track_(track), speed_(speed_m_s), s0_(start_s_m), dt_(dt_s), f_static_(cfg.static_force),
+      roof_height_(cfg.roof_height), strip_length_(cfg.strip_length) {
+    const auto n = static_cast<Eigen::Index>(cfg.stages.size());
+    RAILCOSIM_CHECK(n >= 1, "a lumped pantograph needs a stage");
+    m_.resize(n);
+    M_ = Eigen::MatrixXd::Zero(n, n);
+    C_ = Eigen::MatrixXd::Zero(n, n);
+    K_ = Eigen::MatrixXd::Zero(n, n);
+    // Eq. 13.14 generalised to n stages: stage i is tied to stage i−1 (stage 0: the base).
+    for (Eigen::Index i = 0; i < n; ++i) {
+        const PantographStageConfig& st = cfg.stages[static_cast<std::size_t>(i)];
+        m_[i] = st.mass;
+        M_(i, i) = st.mass;
+        K_(i, i) += st.stiffness;
+        C_(i, i) += st.damping;
+        if (i > 0) {
+            K_(i - 1, i - 1) += st.stiffness; K_(i - 1, i) -= st.stiffness; K_(i, i - 1) -= st.stiffness;
+            C_(i - 1, i - 1) += st.damping;   C_(i - 1, i) -= st.damping;   C_(i, i - 1) -= st.damping;
+        }
+    }
+    const Eigen::MatrixXd A = M_ + kGamma * dt_ * C_ + kBeta * dt_ * dt_ * K_;
+    A_inv_ = A.inverse();
+    z0_.resize(n);
+    for (Eigen::Index i = 0; i < n; ++i) z0_[i] = head_height_m * static_cast<double>(i + 1) / static_cast<double>(n);
+}
+
+PantographState LumpedPantograph::initial_state(double t0) const {
+    PantographState s;
+    s.t = t0;
+    s.z = z0_;
+    s.zd = Eigen::VectorXd::Zero(z0_.size());
+    s.zdd = Eigen::VectorXd::Zero(z0_.size());
+    return s;
+}
+
+cosim::StripKinematics LumpedPantograph::strip(const PantographState& s) const {
+    const geometry::TrackFrame f = track_.frame(position(s.t));
+    const double h = roof_height_ + s.z[s.z.size() - 1];
+    const double vz = s.zd[s.zd.size() - 1];
+    // Strip across the track along η, tilting with the track frame (Eq. 7.1–7.2).
+    const Eigen::Vector3d a = f.to_world({0.0, -0.5 * strip_length_, h});
+    const Eigen::Vector3d b = f.to_world({0.0, 0.5 * strip_length_, h});
+    const Eigen::Vector3d v = speed_ * f.tangent() + vz * f.normal();
+    cosim::StripKinematics k;
+    k.time_s = s.t;
+    for (int i = 0; i < 3; ++i) {
+        k.p_a_W[i] = a[i]; k.p_b_W[i] = b[i];
+        k.v_a_W[i] = v[i]; k.v_b_W[i] = v[i];
+        k.n_W[i] = f.normal()[i];
+    }
+    return k;
+}
+
+void LumpedPantograph::step(const PantographState& s, const cosim::ContactLoad& load, PantographState& out) const {
+    const geometry::TrackFrame f = track_.frame(position(s.t + dt_));
+    const Eigen::Vector3d force(load.force_W[0], load.force_W[1], load.force_W[2]);
+    const double contact_N = -force.dot(f.normal());  // the wire pushes the strip down
+    const auto n = z0_.size();
+    const Eigen::VectorXd d_pred = s.z + dt_ * s.zd + (0.5 * dt_ * dt_ * (1.0 - 2.0 * kBeta)) * s.zdd;
+    const Eigen::VectorXd v_pred = s.zd + (dt_ * (1.0 - kGamma)) * s.zdd;
+    Eigen::VectorXd rhs = -C_ * v_pred - K_ * (d_pred - z0_);
+    rhs[n - 1] += f_static_ - contact_N;
+    out.zdd = A_inv_ * rhs;
+    out.z = d_pred + (kBeta * dt_ * dt_) * out.zdd;
+    out.zd = v_pred + (kGamma * dt_) * out.zdd;
+    out.t = s.t + dt_;
+}
+
+}  // namespace railcosim::models

@@ -1,0 +1,63 @@
+// Lumped-mass pantograph with any number of stages (thesis §13.3.2, Eq. 13.10–13.14), base moving
+// at constant speed along the track at roof height.
+//
+// Stage 1 is the lowest (spring k1 and damper c1 to the base) and carries the static uplift force;
+// the last stage is the head with the contact strip. Stage coordinates z_i are heights above the
+// base along the track normal ζ. The spring free lengths (l0 of Eq. 13.14) are chosen so that the
+// initial heights are a static equilibrium under gravity, the static uplift and a contact force
+// equal to the static uplift; Eq. 13.14 then reads M z̈ + C ż + K (z − z_0) = (F_c,0 − F_c) e_head.
+// With the base riding on straight, level track it has no acceleration of its own; the multibody
+// pantograph of the co-simulation issue takes over base motion on general track.
+//
+// Integrated with the Newmark trapezoidal rule at the FE step (the pantograph solved together with
+// the catenary, §13.3.2). It talks to the catenary only through cosim::StripKinematics (out) and
+// cosim::ContactLoad (in), §8.1.1.
+#pragma once
+
+#include <Eigen/Dense>
+#include <string>
+
+#include "core/case.hpp"
+#include "cosim/interface.hpp"
+#include "geometry/track.hpp"
+
+namespace railcosim::models {
+
+struct PantographState {
+    double t = 0.0;
+    Eigen::VectorXd z, zd, zdd;  // stage heights above the base (m), velocities, accelerations
+};
+
+class LumpedPantograph {
+public:
+    // head_height_m: height of the strip surface above the base in the initial static equilibrium
+    // (found from the statically loaded catenary at the start position).
+    LumpedPantograph(const PantographConfig& cfg, const geometry::TrackGeometry& track, double speed_m_s,
+                     double start_s_m, double dt_s, double head_height_m);
+
+    const std::string& name() const { return name_; }
+    int stages() const { return static_cast<int>(m_.size()); }
+    double static_force() const { return f_static_; }
+    double strip_length() const { return strip_length_; }
+    // Track position of the base at time t.
+    double position(double t) const { return s0_ + speed_ * t; }
+
+    // The static equilibrium (contact force = static uplift), at rest, at time t0.
+    PantographState initial_state(double t0) const;
+    double roof_height() const { return roof_height_; }
+
+    cosim::StripKinematics strip(const PantographState& s) const;
+    // Newmark step from s to s.t + dt under the contact load at the end of the step.
+    void step(const PantographState& s, const cosim::ContactLoad& load, PantographState& out) const;
+
+private:
+    std::string name_;
+    const geometry::TrackGeometry& track_;
+    double speed_, s0_, dt_, f_static_, roof_height_, strip_length_;
+    Eigen::VectorXd m_;
+    Eigen::MatrixXd M_, C_, K_;
+    Eigen::MatrixXd A_inv_;   // (M + γΔt C + βΔt² K)⁻¹, small and dense
+    Eigen::VectorXd z0_;      // stage heights of the static equilibrium
+};
+
+}  // namespace railcosim::models

@@ -1,0 +1,244 @@
+#include "models/simulation.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <fmt/format.h>
+
+#include "contact/pantograph_contact.hpp"
+#include "core/error.hpp"
+#include "fem/nonlinear.hpp"
+#include "fem/solver.hpp"
+#include "models/pantograph.hpp"
+
+namespace railcosim::models {
+namespace {
+
+contact::ContactLaw contact_law(const ContactConfig& c) {
+    contact::ContactLaw law;
+    law.kind = c.model == "hertz" ? contact::ContactLaw::Kind::Hertz : contact::ContactLaw::Kind::Penalty;
+    law.stiffness = c.stiffness;
+    law.exponent = c.exponent;
+    law.restitution = c.restitution;
+    return law;
+}
+
+contact::StripState to_strip(const cosim::StripKinematics& k) {
+    contact::StripState s;
+    s.p_a_W = Eigen::Vector3d(k.p_a_W[0], k.p_a_W[1], k.p_a_W[2]);
+    s.p_b_W = Eigen::Vector3d(k.p_b_W[0], k.p_b_W[1], k.p_b_W[2]);
+    s.v_a_W = Eigen::Vector3d(k.v_a_W[0], k.v_a_W[1], k.v_a_W[2]);
+    s.v_b_W = Eigen::Vector3d(k.v_b_W[0], k.v_b_W[1], k.v_b_W[2]);
+    s.n_W = Eigen::Vector3d(k.n_W[0], k.n_W[1], k.n_W[2]);
+    return s;
+}
+
+cosim::ContactLoad to_load(const contact::ContactResult& r, const Eigen::Vector3d& n, double t) {
+    cosim::ContactLoad l;
+    l.time_s = t;
+    for (int i = 0; i < 3; ++i) {
+        l.force_W[i] = -r.force_N * n[i];
+        l.point_W[i] = r.p_strip_W[i];
+    }
+    l.in_contact = r.in_contact ? 1 : 0;
+    return l;
+}
+
+void scatter_add(const contact::ContactResult& r, Eigen::VectorXd& f) {
+    for (int k = 0; k < 12; ++k) {
+        const int a = r.dofs[static_cast<std::size_t>(k)];
+        if (a >= 0) f[a] += r.nodal_forces[k];
+    }
+}
+
+// Penetration giving the static contact force under the contact law.
+double static_penetration(const contact::ContactLaw& law, double force_N) {
+    if (law.kind == contact::ContactLaw::Kind::Penalty) return force_N / law.stiffness;
+    return std::pow(force_N / law.stiffness, 1.0 / law.exponent);
+}
+
+}  // namespace
+
+double default_time_step(const Case&) { return 1.0e-3; }
+
+RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
+                                  const ProgressFn& progress) {
+    using clock = std::chrono::steady_clock;
+    const auto wall0 = clock::now();
+    RunResult res;
+    const double dt = c.simulation.time_step > 0.0 ? c.simulation.time_step : default_time_step(c);
+    const double V = c.simulation.speed;
+    const double start = c.simulation.start_position > 0.0 ? c.simulation.start_position : cat.first_span_start_s;
+    const double end = c.simulation.end_position > 0.0 ? c.simulation.end_position : cat.last_span_end_s;
+    const fem::FeSystem sys = fem::assemble(cat.fe);
+    const fem::SlackBars slack(cat.fe, sys);
+    const contact::ContactLaw law = contact_law(c.contact);
+    const contact::WireContact wire(cat.fe, sys, cat.contact_wire_chain, cat.contact_wire_radius, law);
+    res.stats.dt_s = dt;
+    res.stats.dofs = sys.n;
+    res.stats.initialisation_s = cat.init.seconds;
+
+    // --- Static start: catenary under gravity and tension, each pantograph pressing with its static
+    // uplift at its start position (so the run starts from equilibrium, not from an impact).
+    const std::size_t np = c.pantographs.size();
+    std::vector<double> s_start(np);
+    for (std::size_t p = 0; p < np; ++p) {
+        s_start[p] = start - c.pantographs[p].offset;
+        if (s_start[p] < cat.support_s.front() || s_start[p] > cat.support_s.back())
+            throw InputError(c.pantographs[p].source.file, c.pantographs[p].source.line,
+                             fmt::format("pantographs[{}].offset", p),
+                             fmt::format("the pantograph would start at {:.1f} m, outside the catenary ({:.1f}–{:.1f} m)",
+                                         s_start[p], cat.support_s.front(), cat.support_s.back()));
+    }
+    std::vector<double> head_height(np, 0.0);
+    std::vector<contact::ContactMemory> memory(np);
+    Eigen::VectorXd d0;
+    {
+        const fem::FactorisedSpd K(sys.K);
+        d0 = fem::solve_static(cat.fe, sys, K, Eigen::VectorXd::Zero(sys.n)).d;
+        Eigen::VectorXd f_contact = Eigen::VectorXd::Zero(sys.n);
+        for (int pass = 0; pass < 3; ++pass) {
+            f_contact.setZero();
+            for (std::size_t p = 0; p < np; ++p) {
+                const PantographConfig& pc = c.pantographs[p];
+                const geometry::TrackFrame f = track.frame(s_start[p]);
+                const Eigen::Vector3d base = f.to_world({0.0, 0.0, pc.roof_height});
+                // Probe the wire with a strip at the base, then place the strip at the penetration that
+                // gives the static force.
+                contact::StripState probe;
+                probe.p_a_W = f.to_world({0.0, -0.5 * pc.strip_length, pc.roof_height});
+                probe.p_b_W = f.to_world({0.0, 0.5 * pc.strip_length, pc.roof_height});
+                probe.v_a_W = probe.v_b_W = Eigen::Vector3d::Zero();
+                probe.n_W = f.normal();
+                contact::ContactResult r = wire.evaluate(d0, Eigen::VectorXd::Zero(sys.n), probe, memory[p]);
+                if (!r.element_found)
+                    throw InputError(pc.source.file, pc.source.line, fmt::format("pantographs[{}]", p),
+                                     "the contact wire is not above the contact strip at the start position "
+                                     "(strip too short for the stagger?)");
+                head_height[p] = f.normal().dot(r.p_wire_W - base) - cat.contact_wire_radius +
+                                 static_penetration(law, pc.static_force);
+                const Eigen::Vector3d lift = head_height[p] * f.normal();
+                probe.p_a_W += lift;
+                probe.p_b_W += lift;
+                r = wire.evaluate(d0, Eigen::VectorXd::Zero(sys.n), probe, memory[p]);
+                scatter_add(r, f_contact);
+                contact::WireContact::commit(r, memory[p]);
+            }
+            d0 = fem::solve_static(cat.fe, sys, K, f_contact).d;
+        }
+    }
+
+    std::vector<LumpedPantograph> pantos;
+    std::vector<PantographState> ps(np), ps_trial(np);
+    std::vector<cosim::ContactLoad> load(np);
+    std::vector<contact::ContactResult> contact_res(np);
+    for (std::size_t p = 0; p < np; ++p) {
+        pantos.emplace_back(c.pantographs[p], track, V, s_start[p], dt, head_height[p]);
+        ps[p] = pantos[p].initial_state(0.0);
+        ps_trial[p] = ps[p];
+        const geometry::TrackFrame f = track.frame(s_start[p]);
+        for (int i = 0; i < 3; ++i) load[p].force_W[i] = -c.pantographs[p].static_force * f.normal()[i];
+        res.pantographs.push_back({});
+        res.pantographs[p].name = c.pantographs[p].name;
+        res.pantographs[p].stage_height_m.resize(c.pantographs[p].stages.size());
+    }
+
+    // Static vertical position of each support, for the uplift.
+    std::vector<Eigen::Vector3d> support_normal;
+    std::vector<double> support_static;
+    for (std::size_t k = 0; k < cat.cw_support_nodes.size(); ++k) {
+        support_normal.push_back(track.frame(cat.support_s[k]).normal());
+        support_static.push_back(support_normal[k].dot(fem::node_translation(sys, d0, cat.cw_support_nodes[k])));
+        res.supports.push_back({cat.support_s[k], 0.0, 0.0});
+    }
+
+    fem::Newmark nm(sys, dt);
+    fem::FeState state, cur, trial;
+    state.resize(sys.n);
+    state.d = d0;
+    cur = state;
+    trial = state;
+    Eigen::VectorXd f_nl = Eigen::VectorXd::Zero(sys.n);
+    const double distance = end - start;
+    // Stop on or just before the end position: a strip exactly at the wire's last node is not lost.
+    const long nsteps = static_cast<long>(std::floor(distance / (V * dt) * (1.0 - 1e-12)));
+    const int max_it = c.simulation.max_iterations;
+    const double tol = c.simulation.tolerance;
+    const long record_every = c.output.sample_interval > 0.0
+                                  ? std::max(1L, static_cast<long>(std::llround(c.output.sample_interval / dt)))
+                                  : 1L;
+    auto record = [&](long step) {
+        if (step % record_every != 0) return;
+        for (std::size_t p = 0; p < np; ++p) {
+            PantographRecord& rec = res.pantographs[p];
+            rec.time_s.push_back(ps[p].t);
+            rec.position_m.push_back(pantos[p].position(ps[p].t));
+            rec.force_N.push_back(step == 0 ? c.pantographs[p].static_force : contact_res[p].force_N);
+            rec.lateral_on_strip_m.push_back(step == 0 ? 0.0 : contact_res[p].lambda_m - 0.5 * pantos[p].strip_length());
+            rec.head_height_m.push_back(pantos[p].roof_height() + ps[p].z[ps[p].z.size() - 1]);
+            for (Eigen::Index i = 0; i < ps[p].z.size(); ++i) rec.stage_height_m[static_cast<std::size_t>(i)].push_back(ps[p].z[i]);
+        }
+    };
+    record(0);
+    const long progress_every = std::max(1L, nsteps / 200);
+    for (long step = 1; step <= nsteps; ++step) {
+        nm.predict(state);
+        cur.d = nm.predicted_d();
+        cur.v = nm.predicted_v();
+        int it = 1;
+        bool converged = false;
+        for (; it <= max_it; ++it) {
+            f_nl.setZero();
+            for (std::size_t p = 0; p < np; ++p) {
+                pantos[p].step(ps[p], load[p], ps_trial[p]);
+                const contact::StripState strip = to_strip(pantos[p].strip(ps_trial[p]));
+                contact_res[p] = wire.evaluate(cur.d, cur.v, strip, memory[p]);
+                if (!contact_res[p].element_found && res.stop_reason.empty())
+                    res.stop_reason = fmt::format(
+                        "lost contact search for pantograph '{}' at t = {:.4f} s, s = {:.2f} m: the contact wire is not "
+                        "above its strip (stagger larger than half the strip length, or the run left the catenary)",
+                        pantos[p].name(), ps_trial[p].t, pantos[p].position(ps_trial[p].t));
+                scatter_add(contact_res[p], f_nl);
+                load[p] = to_load(contact_res[p], strip.n_W, ps_trial[p].t);
+            }
+            if (!res.stop_reason.empty()) break;
+            slack.add_compensation(cur.d, f_nl);
+            nm.solve(f_nl, trial);
+            const double change = (trial.d - cur.d).lpNorm<Eigen::Infinity>();
+            std::swap(cur, trial);
+            if (it > 1 && change < tol) { converged = true; break; }
+        }
+        if (!res.stop_reason.empty()) break;
+        if (!converged) { ++res.stats.unconverged_steps; it = max_it; }
+        res.stats.max_iterations_used = std::max(res.stats.max_iterations_used, it);
+        if (!cur.d.allFinite() || cur.d.lpNorm<Eigen::Infinity>() > 10.0) {
+            res.stop_reason = fmt::format(
+                "the catenary state diverged at t = {:.4f} s (pantograph at s = {:.2f} m): displacements are not finite "
+                "or exceed 10 m. Try a smaller time step, check the tensions and the contact stiffness",
+                cur.t, pantos[0].position(cur.t));
+            break;
+        }
+        std::swap(state, cur);
+        for (std::size_t p = 0; p < np; ++p) {
+            std::swap(ps[p], ps_trial[p]);
+            contact::WireContact::commit(contact_res[p], memory[p]);
+        }
+        for (std::size_t k = 0; k < res.supports.size(); ++k) {
+            const double up = support_normal[k].dot(fem::node_translation(sys, state.d, cat.cw_support_nodes[k])) -
+                              support_static[k];
+            if (up > res.supports[k].max_uplift_m) {
+                res.supports[k].max_uplift_m = up;
+                res.supports[k].max_uplift_time_s = state.t;
+            }
+        }
+        record(step);
+        ++res.stats.steps;
+        if (progress && (step % progress_every == 0 || step == nsteps)) progress(V * state.t, distance);
+    }
+    res.complete = res.stop_reason.empty();
+    res.stats.solves = nm.solves();
+    res.stats.simulated_s = state.t;
+    res.stats.wall_s = std::chrono::duration<double>(clock::now() - wall0).count();
+    return res;
+}
+
+}  // namespace railcosim::models

@@ -1,0 +1,67 @@
+// Pantograph–catenary dynamic run on one process: the initialised catenary (FE, Newmark) and the
+// lumped pantographs advanced together, step by step, through the contact interface.
+//
+// One time step (thesis §5.3, Fig. 5.16, and §13.3.2):
+//   1. Newmark predictor of the catenary;
+//   2. repeat until converged:
+//        each pantograph takes its trial step under the current estimate of its contact load;
+//        the contact model evaluates, on the current catenary trial state, the penetration and
+//        the contact force of each strip (Eq. 7.1–7.10);
+//        the slack-dropper compensating forces are evaluated on the same trial state (Eq. 5.10);
+//        the catenary trial solve with these forces (one solve with the factorised matrix);
+//      convergence: the catenary acceleration changes by less than the stated tolerance, expressed
+//      on displacements as |Δd|∞ = βΔt²|Δa|∞ < tolerance (default 1e-9 m), and the set of slack
+//      droppers and contacts no longer changes;
+//   3. commit, record.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "core/case.hpp"
+#include "models/catenary.hpp"
+
+namespace railcosim::models {
+
+struct PantographRecord {
+    std::string name;
+    std::vector<double> time_s, position_m, force_N, lateral_on_strip_m, head_height_m;
+    std::vector<std::vector<double>> stage_height_m;  // [stage][sample], above the base
+};
+
+struct SupportRecord {
+    double s_m = 0.0;
+    double max_uplift_m = 0.0;       // largest upward ζ displacement from the static position
+    double max_uplift_time_s = 0.0;
+};
+
+struct RunStats {
+    long steps = 0;
+    long solves = 0;
+    long unconverged_steps = 0;      // steps that reached max_iterations (accepted; reported)
+    int max_iterations_used = 0;
+    double wall_s = 0.0, simulated_s = 0.0, initialisation_s = 0.0;
+    double dt_s = 0.0;
+    int dofs = 0;
+};
+
+struct RunResult {
+    std::vector<PantographRecord> pantographs;
+    std::vector<SupportRecord> supports;  // all contact-wire supports of the model
+    RunStats stats;
+    bool complete = false;
+    std::string stop_reason;             // empty if complete
+};
+
+// Progress callback: (simulated distance of the first pantograph from its start, total distance).
+using ProgressFn = std::function<void(double done_m, double total_m)>;
+
+// Default time step when the case gives none, chosen from the convergence study in
+// docs/convergence.md.
+double default_time_step(const Case& c);
+
+RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
+                                  const ProgressFn& progress = {});
+
+}  // namespace railcosim::models

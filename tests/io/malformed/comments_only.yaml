@@ -1,0 +1,5 @@
+# malformed: only comments, no document
+# expect-key: 
+# expect-line: none
+# expect-message: empty case file
+# nothing here
