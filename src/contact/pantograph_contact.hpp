@@ -75,6 +75,9 @@ public:
     static void commit(const ContactResult& r, ContactMemory& memory);
 
     const std::vector<int>& chain() const { return chain_; }
+    int elements() const { return static_cast<int>(elements_.size()); }
+    // Free DOFs (−1: fixed) of element e of the chain.
+    const std::array<int, 12>& element_dofs(int e) const { return elements_[static_cast<std::size_t>(e)].dofs; }
 
 private:
     struct Element {

@@ -36,13 +36,18 @@ double SlackBars::force(std::size_t k, const Eigen::VectorXd& d) const {
     return n >= 0.0 ? n : bars_[k].ratio * n;
 }
 
+double SlackBars::compensation(std::size_t k, const Eigen::VectorXd& d) const {
+    const double n = linear_force(bars_[k], d);
+    return n < 0.0 ? (1.0 - bars_[k].ratio) * n : 0.0;  // Eq. 5.10: cancels the compressive part carried by K
+}
+
 int SlackBars::add_compensation(const Eigen::VectorXd& d, Eigen::VectorXd& f) const {
     int slack = 0;
-    for (const Entry& e : bars_) {
-        const double n = linear_force(e, d);
-        if (n >= 0.0) continue;
+    for (std::size_t b = 0; b < bars_.size(); ++b) {
+        const Entry& e = bars_[b];
+        const double comp = compensation(b, d);
+        if (comp == 0.0) continue;
         ++slack;
-        const double comp = (1.0 - e.ratio) * n;  // Eq. 5.10: cancels the compressive part carried by K
         for (int k = 0; k < 6; ++k) {
             const int a = e.dofs[static_cast<std::size_t>(k)];
             if (a >= 0) f[a] += e.g[k] * comp;

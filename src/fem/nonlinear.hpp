@@ -23,8 +23,12 @@ public:
     // Axial force of tension-only bar k (index into the list of tension-only bars) at displacement d,
     // with the slack law applied (r·N when compressed).
     double force(std::size_t k, const Eigen::VectorXd& d) const;
+    // Compensating force coefficient of bar k: f^d = g·c with c = (1 − r)·N when N < 0, else 0.
+    double compensation(std::size_t k, const Eigen::VectorXd& d) const;
     std::size_t size() const { return bars_.size(); }
     int model_index(std::size_t k) const { return bars_[k].model_index; }
+    const std::array<int, 6>& dofs(std::size_t k) const { return bars_[k].dofs; }
+    const Eigen::Matrix<double, 6, 1>& direction(std::size_t k) const { return bars_[k].g; }
 
 private:
     struct Entry {

@@ -1,21 +1,66 @@
 #include "fem/solver.hpp"
 
-#include <Eigen/CholmodSupport>
+#include <cholmod.h>
+#include <cstring>
 #include <fmt/format.h>
 
 #include "core/error.hpp"
 
 namespace railcosim::fem {
 
+// CHOLMOD used directly (not through Eigen's wrapper) so that a solve reuses its workspace:
+// cholmod_solve2 with persistent X, Y, E allocates nothing after the first call.
 struct FactorisedSpd::Impl {
-    Eigen::CholmodDecomposition<SparseMatrix, Eigen::Lower> llt;
+    cholmod_common c{};
+    cholmod_factor* L = nullptr;
+    cholmod_dense *X = nullptr, *Y = nullptr, *E = nullptr;
+    Impl() {
+        cholmod_start(&c);
+        // Simplicial LDLᵀ: no BLAS (and no BLAS threads) in factorisation or solve, so the
+        // result is bit-for-bit repeatable; AMD ordering.
+        c.supernodal = CHOLMOD_SIMPLICIAL;
+        c.final_ll = 0;
+        c.print = 0;
+    }
+    ~Impl() {
+        cholmod_free_dense(&X, &c);
+        cholmod_free_dense(&Y, &c);
+        cholmod_free_dense(&E, &c);
+        cholmod_free_factor(&L, &c);
+        cholmod_finish(&c);
+    }
+    static cholmod_dense view(const double* data, std::size_t rows, std::size_t cols) {
+        cholmod_dense d{};
+        d.nrow = rows;
+        d.ncol = cols;
+        d.nzmax = rows * cols;
+        d.d = rows;
+        d.x = const_cast<double*>(data);
+        d.xtype = CHOLMOD_REAL;
+        d.dtype = CHOLMOD_DOUBLE;
+        return d;
+    }
 };
 
 FactorisedSpd::FactorisedSpd(const SparseMatrix& A) : impl_(std::make_unique<Impl>()), n_(static_cast<int>(A.rows())) {
-    // Simplicial factorisation: deterministic (no multithreaded BLAS in the supernodal kernels).
-    impl_->llt.setMode(Eigen::CholmodLDLt);
-    impl_->llt.compute(A);
-    if (impl_->llt.info() != Eigen::Success)
+    RAILCOSIM_CHECK(A.isCompressed(), "matrix must be compressed");
+    cholmod_sparse S{};
+    S.nrow = static_cast<std::size_t>(A.rows());
+    S.ncol = static_cast<std::size_t>(A.cols());
+    S.nzmax = static_cast<std::size_t>(A.nonZeros());
+    S.p = const_cast<int*>(A.outerIndexPtr());
+    S.i = const_cast<int*>(A.innerIndexPtr());
+    S.x = const_cast<double*>(A.valuePtr());
+    S.stype = -1;  // symmetric, lower part used
+    S.itype = CHOLMOD_INT;
+    S.xtype = CHOLMOD_REAL;
+    S.dtype = CHOLMOD_DOUBLE;
+    S.sorted = 1;
+    S.packed = 1;
+    impl_->L = cholmod_analyze(&S, &impl_->c);
+    const bool ok = impl_->L && cholmod_factorize(&S, impl_->L, &impl_->c) && impl_->c.status == CHOLMOD_OK &&
+                    impl_->L->minor == impl_->L->n;
+    if (!ok)
         throw NumericalError(fmt::format(
             "the system matrix ({} DOFs) could not be factorised: it is not positive definite. "
             "The model has a mechanism (an unsupported node or direction) or a negative stiffness.", n_));
@@ -23,9 +68,29 @@ FactorisedSpd::FactorisedSpd(const SparseMatrix& A) : impl_(std::make_unique<Imp
 
 FactorisedSpd::~FactorisedSpd() = default;
 
-void FactorisedSpd::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const { x = impl_->llt.solve(b); }
+void FactorisedSpd::solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const {
+    RAILCOSIM_CHECK(b.size() == n_, "rhs size");
+    cholmod_dense B = Impl::view(b.data(), static_cast<std::size_t>(n_), 1);
+    if (!cholmod_solve2(CHOLMOD_A, impl_->L, &B, nullptr, &impl_->X, nullptr, &impl_->Y, &impl_->E, &impl_->c))
+        throw NumericalError("CHOLMOD solve failed");
+    x.resize(n_);
+    std::memcpy(x.data(), impl_->X->x, sizeof(double) * static_cast<std::size_t>(n_));
+}
 
-Eigen::MatrixXd FactorisedSpd::solve(const Eigen::MatrixXd& B) const { return impl_->llt.solve(B); }
+Eigen::MatrixXd FactorisedSpd::solve(const Eigen::MatrixXd& B) const {
+    Eigen::MatrixXd X(B.rows(), B.cols());
+    cholmod_dense Bd = Impl::view(B.data(), static_cast<std::size_t>(B.rows()), static_cast<std::size_t>(B.cols()));
+    cholmod_dense* Xd = cholmod_solve(CHOLMOD_A, impl_->L, &Bd, &impl_->c);
+    if (!Xd) throw NumericalError("CHOLMOD solve failed");
+    std::memcpy(X.data(), Xd->x, sizeof(double) * static_cast<std::size_t>(B.size()));
+    cholmod_free_dense(&Xd, &impl_->c);
+    return X;
+}
+
+long FactorisedSpd::factor_nonzeros() const {
+    const auto* p = static_cast<const int*>(impl_->L->p);
+    return impl_->L->is_super ? 0L : static_cast<long>(p[impl_->L->n]);
+}
 
 namespace {
 SparseMatrix effective_matrix(const FeSystem& s, double dt, double beta, double gamma) {
@@ -44,10 +109,29 @@ Newmark::Newmark(const FeSystem& sys, double dt, double beta, double gamma)
 void Newmark::predict(const FeState& s) {
     d_pred_ = s.d + dt_ * s.v + (0.5 * dt_ * dt_ * (1.0 - 2.0 * beta_)) * s.a;   // Eq. 11.5
     v_pred_ = s.v + (dt_ * (1.0 - gamma_)) * s.a;                                 // Eq. 11.6
+    // K and C are symmetric: Kᵀx = Kx, and the transposed product of a column-major matrix is a
+    // sequence of sparse dot products (a gather), much faster than the scatter of K·x.
     rhs0_.noalias() = sys_.f_const;
-    rhs0_.noalias() -= sys_.K * d_pred_;
-    rhs0_.noalias() -= sys_.C * v_pred_;
+    rhs0_.noalias() -= sys_.K.transpose() * d_pred_;
+    if (sys_.C.nonZeros() > 0) rhs0_.noalias() -= sys_.C.transpose() * v_pred_;
     t_next_ = s.t + dt_;
+}
+
+void Newmark::solve_base(FeState& trial) {
+    A_.solve(rhs0_, trial.a);
+    ++solves_;
+    complete(trial);
+}
+
+void Newmark::apply_inverse(const Eigen::VectorXd& b, Eigen::VectorXd& x) {
+    A_.solve(b, x);
+    ++solves_;
+}
+
+void Newmark::complete(FeState& trial) const {
+    trial.d = d_pred_ + (beta_ * dt_ * dt_) * trial.a;
+    trial.v = v_pred_ + (gamma_ * dt_) * trial.a;
+    trial.t = t_next_;
 }
 
 void Newmark::solve(const Eigen::VectorXd& f_nl, FeState& trial) {

@@ -34,6 +34,7 @@ public:
     void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
     Eigen::MatrixXd solve(const Eigen::MatrixXd& B) const;
     int size() const { return n_; }
+    long factor_nonzeros() const;  // nnz(L), for the benchmark
 
 private:
     struct Impl;
@@ -55,6 +56,15 @@ public:
     void predict(const FeState& s);
     // One trial solve with the nonlinear forces f_nl (size n). Writes t, d, v, a of `trial`.
     void solve(const Eigen::VectorXd& f_nl, FeState& trial);
+    // The same without nonlinear forces (f_nl = 0).
+    void solve_base(FeState& trial);
+    // x = A⁻¹ b with the effective matrix: the response of the step's acceleration to a load b,
+    // for low-rank corrections of the nonlinear forces (a = a_base + Σ A⁻¹ b_j c_j).
+    void apply_inverse(const Eigen::VectorXd& b, Eigen::VectorXd& x);
+    // d, v and t of `trial` from its acceleration (Eq. 11.7–11.8).
+    void complete(FeState& trial) const;
+    double beta_dt2() const { return beta_ * dt_ * dt_; }
+    double gamma_dt() const { return gamma_ * dt_; }
     const Eigen::VectorXd& predicted_d() const { return d_pred_; }
     const Eigen::VectorXd& predicted_v() const { return v_pred_; }
     // Number of solves with the factorised matrix since construction.

@@ -1,5 +1,6 @@
 #include "models/simulation.hpp"
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <fmt/format.h>
@@ -8,6 +9,7 @@
 #include "core/error.hpp"
 #include "fem/nonlinear.hpp"
 #include "fem/solver.hpp"
+#include "models/influence.hpp"
 #include "models/pantograph.hpp"
 
 namespace railcosim::models {
@@ -152,12 +154,55 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     }
 
     fem::Newmark nm(sys, dt);
-    fem::FeState state, cur, trial;
-    state.resize(sys.n);
+    InfluenceColumns influence(nm, slack, sys.n, 64 + 32 * static_cast<int>(np));
+    const int n = sys.n;
+    // DOFs read by the nonlinear forces: every dropper's, plus those of the contact elements near
+    // each strip (added per iteration). `mark` deduplicates with a generation counter.
+    std::vector<int> bar_dofs, interest;
+    std::vector<long> mark(static_cast<std::size_t>(n), -1);
+    for (std::size_t b = 0; b < slack.size(); ++b)
+        for (int a : slack.dofs(b))
+            if (a >= 0 && mark[static_cast<std::size_t>(a)] != -2) { mark[static_cast<std::size_t>(a)] = -2; bar_dofs.push_back(a); }
+    long generation = 0;
+    auto add_window = [&](int element) {
+        for (int e = std::max(0, element - 2); e <= std::min(wire.elements() - 1, element + 3); ++e)
+            for (int a : wire.element_dofs(e))
+                if (a >= 0 && mark[static_cast<std::size_t>(a)] != -2 && mark[static_cast<std::size_t>(a)] != generation) {
+                    mark[static_cast<std::size_t>(a)] = generation;
+                    interest.push_back(a);
+                }
+    };
+    struct Active { int key; int slot; double coef; };
+    std::vector<Active> active;                  // nonlinear force coefficients c_j, kept from step to step
+    std::vector<std::pair<int, double>> wanted;  // (key, coefficient) evaluated at the current trial state
+    Eigen::VectorXd a0(n);
+    fem::FeState state, cur;
+    state.resize(n);
     state.d = d0;
     cur = state;
-    trial = state;
-    Eigen::VectorXd f_nl = Eigen::VectorXd::Zero(sys.n);
+    const double bdt2 = nm.beta_dt2(), gdt = nm.gamma_dt();
+    // Trial state at the interest DOFs from a0 and the current coefficients; returns max |Δd| there.
+    // Column by column over the sorted interest DOFs, for memory locality.
+    std::vector<double> acc;
+    auto refresh = [&]() {
+        acc.resize(interest.size());
+        for (std::size_t i = 0; i < interest.size(); ++i) acc[i] = a0[interest[i]];
+        for (const Active& c : active) {
+            if (c.coef == 0.0) continue;
+            const double* z = influence.column(c.slot).data();
+            for (std::size_t i = 0; i < interest.size(); ++i) acc[i] += z[interest[i]] * c.coef;
+        }
+        double change = 0.0;
+        for (std::size_t i = 0; i < interest.size(); ++i) {
+            const int k = interest[i];
+            const double d_new = nm.predicted_d()[k] + bdt2 * acc[i];
+            change = std::max(change, std::abs(d_new - cur.d[k]));
+            cur.a[k] = acc[i];
+            cur.d[k] = d_new;
+            cur.v[k] = nm.predicted_v()[k] + gdt * acc[i];
+        }
+        return change;
+    };
     const double distance = end - start;
     // Stop on or just before the end position: a strip exactly at the wire's last node is not lost.
     const long nsteps = static_cast<long>(std::floor(distance / (V * dt) * (1.0 - 1e-12)));
@@ -182,34 +227,68 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     const long progress_every = std::max(1L, nsteps / 200);
     for (long step = 1; step <= nsteps; ++step) {
         nm.predict(state);
-        cur.d = nm.predicted_d();
-        cur.v = nm.predicted_v();
+        nm.solve_base(cur);  // the linear part: a0, with no nonlinear force
+        a0 = cur.a;
+        for (Active& c : active) c.slot = influence.slot(c.key, step);  // re-fetch: a slot may have been reused
         int it = 1;
         bool converged = false;
         for (; it <= max_it; ++it) {
-            f_nl.setZero();
+            ++generation;
+            interest.assign(bar_dofs.begin(), bar_dofs.end());
+            for (std::size_t p = 0; p < np; ++p) add_window(std::max(0, memory[p].last_element));
+            std::sort(interest.begin(), interest.end());
+            refresh();
+            wanted.clear();
             for (std::size_t p = 0; p < np; ++p) {
                 pantos[p].step(ps[p], load[p], ps_trial[p]);
                 const contact::StripState strip = to_strip(pantos[p].strip(ps_trial[p]));
                 contact_res[p] = wire.evaluate(cur.d, cur.v, strip, memory[p]);
-                if (!contact_res[p].element_found && res.stop_reason.empty())
+                if (contact_res[p].element_found && std::abs(contact_res[p].element - memory[p].last_element) > 2) {
+                    add_window(contact_res[p].element);  // moved beyond the refreshed window: refresh and redo
+                    std::sort(interest.begin(), interest.end());
+                    refresh();
+                    contact_res[p] = wire.evaluate(cur.d, cur.v, strip, memory[p]);
+                }
+                if (!contact_res[p].element_found) {
                     res.stop_reason = fmt::format(
                         "lost contact search for pantograph '{}' at t = {:.4f} s, s = {:.2f} m: the contact wire is not "
                         "above its strip (stagger larger than half the strip length, or the run left the catenary)",
                         pantos[p].name(), ps_trial[p].t, pantos[p].position(ps_trial[p].t));
-                scatter_add(contact_res[p], f_nl);
+                    break;
+                }
+                for (int k = 0; k < 12; ++k) {
+                    const int a = contact_res[p].dofs[static_cast<std::size_t>(k)];
+                    if (a >= 0 && contact_res[p].nodal_forces[k] != 0.0) wanted.emplace_back(a, contact_res[p].nodal_forces[k]);
+                }
                 load[p] = to_load(contact_res[p], strip.n_W, ps_trial[p].t);
             }
             if (!res.stop_reason.empty()) break;
-            slack.add_compensation(cur.d, f_nl);
-            nm.solve(f_nl, trial);
-            const double change = (trial.d - cur.d).lpNorm<Eigen::Infinity>();
-            std::swap(cur, trial);
-            if (it > 1 && change < tol) { converged = true; break; }
+            for (std::size_t b = 0; b < slack.size(); ++b) {
+                const double comp = slack.compensation(b, cur.d);
+                if (comp != 0.0) wanted.emplace_back(n + static_cast<int>(b), comp);
+            }
+            // New coefficients: zero for forces that vanished, summed where pantographs share a DOF.
+            for (Active& c : active) c.coef = 0.0;
+            for (const auto& [key, value] : wanted) {
+                auto itc = std::find_if(active.begin(), active.end(), [&](const Active& c) { return c.key == key; });
+                if (itc == active.end()) {
+                    active.push_back({key, influence.slot(key, step), 0.0});
+                    itc = active.end() - 1;
+                }
+                itc->coef += value;
+            }
+            const double change = refresh();
+            if (change < tol) { converged = true; break; }
         }
         if (!res.stop_reason.empty()) break;
         if (!converged) { ++res.stats.unconverged_steps; it = max_it; }
         res.stats.max_iterations_used = std::max(res.stats.max_iterations_used, it);
+        // Assemble the full state once: a = a0 + Σ z_j c_j; drop forces that are gone.
+        cur.a = a0;
+        for (const Active& c : active)
+            if (c.coef != 0.0) cur.a += c.coef * influence.column(c.slot);
+        std::erase_if(active, [](const Active& c) { return c.coef == 0.0; });
+        nm.complete(cur);
         if (!cur.d.allFinite() || cur.d.lpNorm<Eigen::Infinity>() > 10.0) {
             res.stop_reason = fmt::format(
                 "the catenary state diverged at t = {:.4f} s (pantograph at s = {:.2f} m): displacements are not finite "
@@ -236,6 +315,7 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     }
     res.complete = res.stop_reason.empty();
     res.stats.solves = nm.solves();
+    res.stats.influence_columns = influence.computed();
     res.stats.simulated_s = state.t;
     res.stats.wall_s = std::chrono::duration<double>(clock::now() - wall0).count();
     return res;

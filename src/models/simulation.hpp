@@ -38,7 +38,8 @@ struct SupportRecord {
 
 struct RunStats {
     long steps = 0;
-    long solves = 0;
+    long solves = 0;                 // solves with the factorised effective matrix (incl. columns)
+    long influence_columns = 0;      // of which: low-rank correction columns
     long unconverged_steps = 0;      // steps that reached max_iterations (accepted; reported)
     int max_iterations_used = 0;
     double wall_s = 0.0, simulated_s = 0.0, initialisation_s = 0.0;
