@@ -47,7 +47,7 @@ catenary:
     # dashpot sqrt(T·ρ) of a semi-infinite string, so no transverse wave is reflected into the
     # evaluated spans 5–6; no extra entry/exit spans are needed for it.
     termination: absorbing
-  mesh: { elements_between_droppers: 6 }    # thesis §5.1.2 minimum; see docs/convergence.md
+  mesh: { elements_between_droppers: 12 }   # default; 6 (thesis §5.1.2 minimum) is not converged, docs/convergence.md
 pantographs:
   - name: reference
     model: lumped
@@ -62,7 +62,7 @@ pantographs:
 contact: { model: penalty, stiffness: "50 kN/m" }    # [V] thesis §11.2.3
 simulation:
   speed: "300 km/h"
-  # time step: default (1 ms), from the convergence study in docs/convergence.md [A]
+  # time step: the default 0.25 ms, from the convergence study in docs/convergence.md
   start_position: "0 m"                # pantograph starts at the first support
   end_position: "600 m"                # and runs to the last
 analysis:

@@ -54,7 +54,7 @@ struct DropperConfig {
 
 struct SteadyArmConfig {
     double length = 1.0;             // m, from the hinge on the cantilever to the contact wire
-    double mass = 0.0;               // kg, whole arm (half lumped at each end; the hinge end is fixed)
+    double mass = 0.0;               // kg, whole arm, consistent bar mass (m/3 moves with the wire end)
     double registration_mass = 0.0;  // kg, clamp at the contact wire
     double axial_stiffness = 10.0e6; // N, EA of the arm (aluminium tube ~70 GPa x 150 mm²)
 };
@@ -89,7 +89,10 @@ struct EndsConfig {
 };
 
 struct MeshConfig {
-    int elements_between_droppers = 6;  // minimum beam elements per wire between attachment points (§5.1.2)
+    // Beam elements per wire between attachment points (droppers, supports). The thesis asks for at
+    // least 6 (§5.1.2); 12 is the default because the EN 50318 extremes converge only from there
+    // (docs/convergence.md).
+    int elements_between_droppers = 12;
 };
 
 struct CatenaryConfig {
@@ -136,7 +139,7 @@ struct ContactConfig {
 
 struct SimulationConfig {
     double speed = 0.0;             // m/s (case file: km/h), required
-    double time_step = 0.0;         // s, Newmark fixed step; 0 = choose the default (see docs/convergence.md)
+    double time_step = 0.0;         // s, Newmark fixed step; 0 = the default 0.25 ms (docs/convergence.md)
     double start_position = 0.0;    // m along the track where the (first) pantograph starts
     double end_position = 0.0;      // m; 0 = the end of the last modelled span (before exit spans)
     double tolerance = 1e-9;        // m, displacement tolerance of the per-step nonlinear iterations

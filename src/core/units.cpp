@@ -360,7 +360,12 @@ private:
 };
 
 std::string exponent_text(double e) {
-    return std::fabs(e - 1.0) < 1e-12 ? std::string() : "^" + shortest(e);
+    std::string s;
+    if (std::fabs(e - 1.0) >= 1e-12) {
+        s = "^";
+        s += shortest(e);
+    }
+    return s;
 }
 
 }  // namespace
@@ -392,10 +397,15 @@ std::string Dimension::to_string() const {
         if (near0(t.e)) continue;
         std::string& out = t.e > 0 ? num : den;
         if (!out.empty()) out += "*";
-        out += t.sym + exponent_text(std::fabs(t.e));
+        out += t.sym;
+        out += exponent_text(std::fabs(t.e));
     }
-    if (num.empty()) num = "1";
-    return den.empty() ? num : num + "/" + den;
+    if (num.empty()) num.push_back('1');  // not num = "1": GCC 12 -Wrestrict false positive at -O3
+    if (!den.empty()) {
+        num += '/';
+        num += den;
+    }
+    return num;
 }
 
 Quantity parse_any(std::string_view text) { return Parser(text).run(); }
@@ -442,8 +452,12 @@ std::string format(double si_value, std::string_view unit) {
             if (reads_back(s)) return s;
         }
     }
-    const std::string si_unit = one.dimension.is_dimensionless() ? std::string() : " " + one.dimension.to_string();
-    return shortest(si_value) + si_unit;
+    std::string out = shortest(si_value);
+    if (!one.dimension.is_dimensionless()) {
+        out += ' ';
+        out += one.dimension.to_string();
+    }
+    return out;
 }
 
 }  // namespace railcosim::units

@@ -29,7 +29,8 @@ inline constexpr int kDofsPerNode = 6;
 
 using SparseMatrix = Eigen::SparseMatrix<double, Eigen::ColMajor, int>;
 
-// Rayleigh proportional damping C_e = alpha·M_e + beta·K_e (thesis Eq. 5.6–5.7).
+// Rayleigh proportional damping C_e = alpha·M_e + beta·K_e (thesis Eq. 16.6; Eq. 5.6–5.7 write the
+// same with the names of alpha and beta swapped).
 struct Rayleigh {
     double alpha = 0.0;  // 1/s
     double beta = 0.0;   // s

@@ -29,6 +29,9 @@ public:
     int model_index(std::size_t k) const { return bars_[k].model_index; }
     const std::array<int, 6>& dofs(std::size_t k) const { return bars_[k].dofs; }
     const Eigen::Matrix<double, 6, 1>& direction(std::size_t k) const { return bars_[k].g; }
+    double stiffness(std::size_t k) const { return bars_[k].k; }
+    double pre_stress(std::size_t k) const { return bars_[k].n0; }
+    double ratio(std::size_t k) const { return bars_[k].ratio; }
 
 private:
     struct Entry {
@@ -47,9 +50,9 @@ struct StaticResult {
     int slack_bars = 0;
 };
 
-// K d = f_const + f_extra + f^d(d), iterated on the slack set until the displacement changes by
-// less than tol_m (max norm). Throws NumericalError if it does not converge in max_iterations.
+// K d = f_const + f_extra + f^d(d): active-set iteration on the slack bars, each pass solved
+// exactly (low-rank correction); stops when the slack set no longer changes. Throws NumericalError if the set does not settle in max_iterations.
 StaticResult solve_static(const FeModel& model, const FeSystem& sys, const FactorisedSpd& K,
-                          const Eigen::VectorXd& f_extra, double tol_m = 1e-10, int max_iterations = 50);
+                          const Eigen::VectorXd& f_extra, int max_iterations = 50);
 
 }  // namespace railcosim::fem

@@ -1,6 +1,7 @@
 #include "io/case_loader.hpp"
 
 #include <yaml-cpp/depthguard.h>
+#include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
 #include <cerrno>
@@ -10,6 +11,7 @@
 #include <fstream>
 #include <optional>
 #include <set>
+#include <sstream>
 #include <utility>
 #include <stdexcept>
 #include <string_view>
@@ -446,8 +448,9 @@ void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
     c.messenger_wire = read_wire(ctx, m.require("messenger_wire"));
     c.droppers = read_droppers(ctx, m.require("droppers"), c.span_length, c.encumbrance);
     if (const Field* x = m.find("steady_arm")) {
-        Map s(ctx, *x, {"length", "mass", "registration_mass"});
+        Map s(ctx, *x, {"length", "mass", "registration_mass", "axial_stiffness"});
         opt_positive(ctx, s, "length", dim::length, c.steady_arm.length);
+        opt_positive(ctx, s, "axial_stiffness", dim::force, c.steady_arm.axial_stiffness);
         opt_non_negative(ctx, s, "mass", dim::mass, c.steady_arm.mass);
         opt_non_negative(ctx, s, "registration_mass", dim::mass, c.steady_arm.registration_mass);
     }
@@ -676,14 +679,76 @@ void read_root(const Ctx& ctx, const YAML::Node& root, Case& c) {
     }
 }
 
+// Counts the documents of the stream (0, 1 or 2 = "more than one") from parser events, without
+// building nodes. Not YAML::LoadAll: in yaml-cpp 0.7 it loops forever, allocating, on a stray ','
+// at document level (yaml-cpp issues #1040, fixed upstream by PR #1319): the parser then returns
+// the same empty document again and again without consuming input. Here such a document is
+// recognised and reported as a syntax error.
+class DocumentProbe final : public YAML::EventHandler {
+public:
+    void reset() { events_ = 0, lone_null_ = false, first_ = YAML::Mark::null_mark(); }
+    bool lone_null() const { return events_ == 1 && lone_null_; }
+    const YAML::Mark& first() const { return first_; }
+
+    void OnDocumentStart(const YAML::Mark&) override {}
+    void OnDocumentEnd() override {}
+    void OnNull(const YAML::Mark& m, YAML::anchor_t) override { note(m, true); }
+    void OnAlias(const YAML::Mark& m, YAML::anchor_t) override { note(m); }
+    void OnScalar(const YAML::Mark& m, const std::string&, YAML::anchor_t, const std::string&) override { note(m); }
+    void OnSequenceStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+        note(m);
+    }
+    void OnSequenceEnd() override {}
+    void OnMapStart(const YAML::Mark& m, const std::string&, YAML::anchor_t, YAML::EmitterStyle::value) override {
+        note(m);
+    }
+    void OnMapEnd() override {}
+
+private:
+    void note(const YAML::Mark& m, bool null = false) {
+        if (events_++ == 0) first_ = m, lone_null_ = null;
+    }
+    int events_ = 0;
+    bool lone_null_ = false;
+    YAML::Mark first_ = YAML::Mark::null_mark();
+};
+
+int count_documents(const Ctx& ctx, const std::string& text) {
+    std::istringstream in(text);
+    YAML::Parser parser(in);
+    DocumentProbe probe;
+    int docs = 0;
+    bool prev_lone_null = false;
+    int prev_pos = -1;
+    for (int i = 0; i < 3; ++i) {
+        probe.reset();
+        if (!parser.HandleNextDocument(probe)) break;
+        ++docs;
+        const YAML::Mark& m = probe.first();
+        if (probe.lone_null() && prev_lone_null && m.pos == prev_pos) {  // no progress: stuck on a token
+            const std::size_t pos = static_cast<std::size_t>(m.pos);
+            const std::string what = pos < text.size() ? " " + quote(text.substr(pos, 1)) : "";
+            ctx.fail(m.line + 1, "", "YAML syntax error: unexpected" + what + " (column " + std::to_string(m.column + 1) + ")");
+        }
+        prev_lone_null = probe.lone_null();
+        prev_pos = m.pos;
+        if (docs == 2 && !probe.lone_null())
+            ctx.fail(m.line >= 0 ? m.line + 1 : 0, "", "more than one YAML document (\"---\"): a case file holds exactly one");
+    }
+    if (docs >= 2) ctx.fail(0, "", "more than one YAML document (\"---\"): a case file holds exactly one");
+    return docs;
+}
+
 }  // namespace
 
 Case parse_case(const std::string& yaml_text, const std::string& file_label) {
     const Ctx ctx{file_label};
     check_bytes(ctx, yaml_text);
-    std::vector<YAML::Node> docs;
+    YAML::Node root;
     try {
-        docs = YAML::LoadAll(yaml_text);
+        const int docs = count_documents(ctx, yaml_text);
+        if (docs == 0) ctx.fail(0, "", "empty case file: expected a YAML map with the keys " + join(kRootKeys));
+        root = YAML::Load(yaml_text);  // the first (only) document
     } catch (const YAML::DeepRecursion& e) {
         ctx.fail(e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "YAML nesting too deep for a case file");
     } catch (const YAML::Exception& e) {
@@ -691,15 +756,12 @@ Case parse_case(const std::string& yaml_text, const std::string& file_label) {
         const std::string col = e.mark.column >= 0 ? " (column " + std::to_string(e.mark.column + 1) + ")" : "";
         ctx.fail(line, "", "YAML syntax error: " + e.msg + col);
     }
-    if (docs.empty() || (docs.size() == 1 && docs[0].IsNull()))
-        ctx.fail(0, "", "empty case file: expected a YAML map with the keys " + join(kRootKeys));
-    if (docs.size() > 1)
-        ctx.fail(line_of(docs[1]), "", "more than one YAML document (\"---\"): a case file holds exactly one");
+    if (root.IsNull()) ctx.fail(0, "", "empty case file: expected a YAML map with the keys " + join(kRootKeys));
     Case c;
     c.file = file_label;
     c.text = yaml_text;
     try {
-        read_root(ctx, docs[0], c);
+        read_root(ctx, root, c);
     } catch (const YAML::Exception& e) {  // not expected: the readers check node types first
         ctx.fail(e.mark.line >= 0 ? e.mark.line + 1 : 0, "", "YAML error: " + e.msg);
     }
@@ -794,6 +856,7 @@ std::string write_case(const Case& c) {
     e << Key << "length" << Value << q(k.steady_arm.length, "m");
     e << Key << "mass" << Value << q(k.steady_arm.mass, "kg");
     e << Key << "registration_mass" << Value << q(k.steady_arm.registration_mass, "kg");
+    e << Key << "axial_stiffness" << Value << q(k.steady_arm.axial_stiffness, "MN");
     e << EndMap;
     e << Key << "messenger_support" << Value << BeginMap;
     e << Key << "vertical_stiffness" << Value << q(k.messenger_support.vertical_stiffness, "kN/m");

@@ -206,7 +206,7 @@ void pin_supports(Built& b) {
 // Step 3: replace the support pins by pre-stressed steady arms / messenger supports, and apply
 // the end conditions.
 void add_supports(const CatenaryConfig& c, Built& b, const std::vector<Eigen::Vector3d>& cw_reaction,
-                  const std::vector<Eigen::Vector3d>& mw_reaction) {
+                  const std::vector<Eigen::Vector3d>& mw_reaction, const std::vector<Eigen::Vector3d>& tangent_W) {
     fem::FeModel& fe = b.fe;
     const std::size_t ns = b.cw_support_nodes.size();
     const bool absorbing = c.ends.termination == "absorbing";
@@ -218,9 +218,14 @@ void add_supports(const CatenaryConfig& c, Built& b, const std::vector<Eigen::Ve
             fe.constraints.push_back(fem::Constraint::pinned(mw));
             continue;
         }
-        // Steady arm, pull-off: a hinged bar along the force it must supply, T e = R − (m/2)·g
-        // (the arm's own weight at the wire end is the other half of the consistent bar load).
-        const Eigen::Vector3d need = cw_reaction[k] - 0.5 * c.steady_arm.mass * fe.gravity_W;
+        // The reaction along the track (at the wire ends: the whole wire tension, anchored by the
+        // termination) is not the steady arm's; it stays in an along-track pin at the ends and is
+        // kept as a constant force elsewhere (where it is ~0 on regular spans).
+        const Eigen::Vector3d& t = tangent_W[k];
+        const Eigen::Vector3d along = cw_reaction[k].dot(t) * t;
+        // Steady arm, pull-off: a hinged bar along the force it must supply, T e = R⊥ − (m/2)·g
+        // (the consistent bar load puts half the arm's weight on the wire end).
+        const Eigen::Vector3d need = cw_reaction[k] - along - 0.5 * c.steady_arm.mass * fe.gravity_W;
         const double T = need.norm();
         if (T < 1e-6)
             throw NumericalError(fmt::format("steady arm at support {} carries no force, so it would not hold the contact "
@@ -237,6 +242,12 @@ void add_supports(const CatenaryConfig& c, Built& b, const std::vector<Eigen::Ve
         arm.mass_kg = c.steady_arm.mass;
         arm.damping_group = kSteadyArms;
         fe.bars.push_back(arm);
+        if (!end && along.norm() > 0.0) {
+            fem::SpringDamper hold;
+            hold.i = cw;
+            for (int i = 0; i < 3; ++i) hold.preload[static_cast<std::size_t>(i)] = along[i];
+            fe.springs.push_back(hold);
+        }
         // Messenger support: pinned along and across the track, vertical spring pre-loaded with the
         // vertical reaction (0 stiffness: pinned).
         if (c.messenger_support.vertical_stiffness > 0.0) {
@@ -253,8 +264,11 @@ void add_supports(const CatenaryConfig& c, Built& b, const std::vector<Eigen::Ve
         if (end) {
             // Absorbing termination: the wire continues beyond the model as a semi-infinite taut string,
             // whose transverse impedance is a dashpot c = sqrt(T ρ); the end is held along the track.
+            // Constraints act on world DOFs: when the track is not along world x, both horizontal
+            // directions are held (the lateral dashpot is then inactive; the vertical one stays).
+            const bool along_x = std::abs(t.x()) > 1.0 - 1e-12;
             for (auto [node, wire] : {std::pair{cw, &c.contact_wire}, std::pair{mw, &c.messenger_wire}}) {
-                fe.constraints.push_back({node, {true, false, false, false, false, false}});
+                fe.constraints.push_back({node, {true, !along_x, false, false, false, false}});
                 fem::SpringDamper dash;
                 dash.i = node;
                 dash.damping[1] = dash.damping[2] = std::sqrt(wire->tension * wire->mass_per_length);
@@ -341,7 +355,9 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     // The dropper tension in the loaded state is T0 + k g·u; rebuild the final model with the
     // pre-stress T0 on the updated messenger geometry.
     Built fin = build_mesh(c, lay, mw_nodes, tension, track);
-    add_supports(c, fin, cw_reac, mw_reac);
+    std::vector<Eigen::Vector3d> tangents;
+    for (int k = 0; k <= lay.total_spans; ++k) tangents.push_back(track.frame(k * c.span_length).tangent());
+    add_supports(c, fin, cw_reac, mw_reac, tangents);
     const fem::FeSystem fsys = fem::assemble(fin.fe);
     const fem::FactorisedSpd Kf(fsys.K);
     const fem::StaticResult st = fem::solve_static(fin.fe, fsys, Kf, Eigen::VectorXd::Zero(fsys.n));

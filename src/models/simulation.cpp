@@ -60,7 +60,9 @@ double static_penetration(const contact::ContactLaw& law, double force_N) {
 
 }  // namespace
 
-double default_time_step(const Case&) { return 1.0e-3; }
+// 0.25 ms: halving it changes no EN 50318 statistic by more than about 1 % (docs/convergence.md),
+// while 1 ms underestimates σ by 13 % at 300 km/h.
+double default_time_step(const Case&) { return 0.25e-3; }
 
 RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
                                   const ProgressFn& progress) {
@@ -96,37 +98,45 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     Eigen::VectorXd d0;
     {
         const fem::FactorisedSpd K(sys.K);
-        d0 = fem::solve_static(cat.fe, sys, K, Eigen::VectorXd::Zero(sys.n)).d;
-        Eigen::VectorXd f_contact = Eigen::VectorXd::Zero(sys.n);
+        const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sys.n);
+        d0 = fem::solve_static(cat.fe, sys, K, zero).d;
+        // Strip of pantograph p at a height h above its base (h = 0: on the roof, to probe the wire).
+        auto strip_at = [&](std::size_t p, double h) {
+            const PantographConfig& pc = c.pantographs[p];
+            const geometry::TrackFrame f = track.frame(s_start[p]);
+            contact::StripState st;
+            st.p_a_W = f.to_world({0.0, -0.5 * pc.strip_length, pc.roof_height + h});
+            st.p_b_W = f.to_world({0.0, 0.5 * pc.strip_length, pc.roof_height + h});
+            st.v_a_W = st.v_b_W = Eigen::Vector3d::Zero();
+            st.n_W = f.normal();
+            return st;
+        };
+        // Head height that puts the strip at the static force's penetration below the wire at d0.
+        auto place = [&](std::size_t p) {
+            const contact::StripState probe = strip_at(p, 0.0);
+            const contact::ContactResult r = wire.evaluate(d0, zero, probe, memory[p]);
+            if (!r.element_found)
+                throw InputError(c.pantographs[p].source.file, c.pantographs[p].source.line,
+                                 fmt::format("pantographs[{}]", p),
+                                 "the contact wire is not above the contact strip at the start position "
+                                 "(strip too short for the stagger?)");
+            head_height[p] = probe.n_W.dot(r.p_wire_W - probe.p_a_W) - cat.contact_wire_radius +
+                             static_penetration(law, c.pantographs[p].static_force);
+        };
+        // Fixed point on the wire's static deflection under the static contact forces (3 passes: the
+        // deflection changes the contact point by far less than a millimetre after the first).
+        Eigen::VectorXd f_contact(sys.n);
         for (int pass = 0; pass < 3; ++pass) {
             f_contact.setZero();
             for (std::size_t p = 0; p < np; ++p) {
-                const PantographConfig& pc = c.pantographs[p];
-                const geometry::TrackFrame f = track.frame(s_start[p]);
-                const Eigen::Vector3d base = f.to_world({0.0, 0.0, pc.roof_height});
-                // Probe the wire with a strip at the base, then place the strip at the penetration that
-                // gives the static force.
-                contact::StripState probe;
-                probe.p_a_W = f.to_world({0.0, -0.5 * pc.strip_length, pc.roof_height});
-                probe.p_b_W = f.to_world({0.0, 0.5 * pc.strip_length, pc.roof_height});
-                probe.v_a_W = probe.v_b_W = Eigen::Vector3d::Zero();
-                probe.n_W = f.normal();
-                contact::ContactResult r = wire.evaluate(d0, Eigen::VectorXd::Zero(sys.n), probe, memory[p]);
-                if (!r.element_found)
-                    throw InputError(pc.source.file, pc.source.line, fmt::format("pantographs[{}]", p),
-                                     "the contact wire is not above the contact strip at the start position "
-                                     "(strip too short for the stagger?)");
-                head_height[p] = f.normal().dot(r.p_wire_W - base) - cat.contact_wire_radius +
-                                 static_penetration(law, pc.static_force);
-                const Eigen::Vector3d lift = head_height[p] * f.normal();
-                probe.p_a_W += lift;
-                probe.p_b_W += lift;
-                r = wire.evaluate(d0, Eigen::VectorXd::Zero(sys.n), probe, memory[p]);
+                place(p);
+                const contact::ContactResult r = wire.evaluate(d0, zero, strip_at(p, head_height[p]), memory[p]);
                 scatter_add(r, f_contact);
                 contact::WireContact::commit(r, memory[p]);
             }
             d0 = fem::solve_static(cat.fe, sys, K, f_contact).d;
         }
+        for (std::size_t p = 0; p < np; ++p) place(p);  // on the final static shape
     }
 
     std::vector<LumpedPantograph> pantos;

@@ -9,9 +9,10 @@
 //        the contact force of each strip (Eq. 7.1–7.10);
 //        the slack-dropper compensating forces are evaluated on the same trial state (Eq. 5.10);
 //        the catenary trial solve with these forces (one solve with the factorised matrix);
-//      convergence: the catenary acceleration changes by less than the stated tolerance, expressed
-//      on displacements as |Δd|∞ = βΔt²|Δa|∞ < tolerance (default 1e-9 m), and the set of slack
-//      droppers and contacts no longer changes;
+//      convergence: between two iterations the displacement changes by less than the stated
+//      tolerance (default 1e-9 m) at every DOF a nonlinear force acts on or reads (the droppers'
+//      and the contact elements' DOFs); the forces are exact low-rank corrections of one base
+//      solve (models/influence.hpp), so no extra full solve is needed per iteration;
 //   3. commit, record.
 #pragma once
 

@@ -362,7 +362,7 @@ TEST(FemSolversSlackBar, BarInTensionActsAsLinearSpring) {
 // iterations reach only ~1e-2 of the initial error: solve_static throws NumericalError although the
 // problem is well posed (closed form u = −P/k_s). Disabled: documents a src/fem/nonlinear.cpp
 // limitation reported to the lead.
-TEST(FemSolversSlackBar, DISABLED_StiffSlackBarOnSoftSupportConverges) {
+TEST(FemSolversSlackBar, StiffSlackBarOnSoftSupportConverges) {
     const double k = 1.0e5, ks = 1.0e4, P = 100.0;
     const BarModel m = make_bar_model(true, k, ks, 0.0);
     const FeSystem sys = assemble(m.model);

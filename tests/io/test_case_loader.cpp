@@ -93,6 +93,7 @@ void expect_same(const Case& a, const Case& b) {
     EXPECT_EQ(x.steady_arm.length, y.steady_arm.length);
     EXPECT_EQ(x.steady_arm.mass, y.steady_arm.mass);
     EXPECT_EQ(x.steady_arm.registration_mass, y.steady_arm.registration_mass);
+    EXPECT_EQ(x.steady_arm.axial_stiffness, y.steady_arm.axial_stiffness);
     EXPECT_EQ(x.messenger_support.vertical_stiffness, y.messenger_support.vertical_stiffness);
     EXPECT_EQ(x.messenger_support.vertical_damping, y.messenger_support.vertical_damping);
     EXPECT_EQ(x.messenger_support.mass, y.messenger_support.mass);
@@ -215,7 +216,7 @@ TEST(CaseLoader, LoadsTheReferenceCase) {
     EXPECT_EQ(k.steady_arm.mass, 1.0);
     EXPECT_EQ(k.messenger_support.vertical_stiffness, 5e4);
     EXPECT_EQ(k.ends.termination, "absorbing");
-    EXPECT_EQ(k.mesh.elements_between_droppers, 6);
+    EXPECT_EQ(k.mesh.elements_between_droppers, 12);
     ASSERT_EQ(c.pantographs.size(), 1u);
     const auto& p = c.pantographs[0];
     EXPECT_EQ(p.name, "front");
@@ -267,23 +268,26 @@ TEST(CaseLoader, MinimalCaseTakesTheDefaults) {
     EXPECT_EQ(c.catenary.stagger, d.catenary.stagger);
     EXPECT_EQ(c.catenary.steady_arm.length, d.catenary.steady_arm.length);
     EXPECT_EQ(c.catenary.ends.termination, "absorbing");
-    EXPECT_EQ(c.catenary.mesh.elements_between_droppers, 6);
+    EXPECT_EQ(c.catenary.steady_arm.axial_stiffness, d.catenary.steady_arm.axial_stiffness);
+    EXPECT_EQ(c.catenary.mesh.elements_between_droppers, d.catenary.mesh.elements_between_droppers);
     EXPECT_FALSE(c.catenary.damping.contact_wire.has_value());
     EXPECT_EQ(c.pantographs[0].name, "pantograph");
     EXPECT_EQ(c.pantographs[0].model, "lumped");
-    EXPECT_EQ(c.pantographs[0].roof_height, 4.0);
-    EXPECT_EQ(c.pantographs[0].strip_length, 1.2);
+    EXPECT_EQ(c.pantographs[0].roof_height, railcosim::PantographConfig{}.roof_height);
+    EXPECT_EQ(c.pantographs[0].strip_length, railcosim::PantographConfig{}.strip_length);
     EXPECT_EQ(c.pantographs[0].stages[0].damping, 0.0);
     EXPECT_EQ(c.contact.model, "penalty");
-    EXPECT_EQ(c.simulation.time_step, 0.0);
-    EXPECT_EQ(c.simulation.end_position, 0.0);
-    EXPECT_EQ(c.simulation.tolerance, 1e-9);
-    EXPECT_EQ(c.simulation.max_iterations, 20);
+    EXPECT_EQ(c.simulation.time_step, d.simulation.time_step);
+    EXPECT_EQ(c.simulation.end_position, d.simulation.end_position);
+    EXPECT_EQ(c.simulation.tolerance, d.simulation.tolerance);
+    EXPECT_EQ(c.simulation.max_iterations, d.simulation.max_iterations);
     EXPECT_EQ(c.analysis.first_span, 1);  // no window: all modelled spans
     EXPECT_EQ(c.analysis.last_span, 2);
-    EXPECT_EQ(c.analysis.filter_cutoff, 20.0);
-    EXPECT_EQ(c.analysis.supply, "AC");
-    EXPECT_EQ(c.output.sample_interval, 0.0);
+    EXPECT_EQ(c.analysis.filter_cutoff, d.analysis.filter_cutoff);
+    EXPECT_EQ(c.analysis.filter_order, d.analysis.filter_order);
+    EXPECT_EQ(c.analysis.supply, d.analysis.supply);
+    EXPECT_EQ(c.analysis.max_uplift_limit, d.analysis.max_uplift_limit);
+    EXPECT_EQ(c.output.sample_interval, d.output.sample_interval);
     expect_round_trip(c);
 }
 
@@ -315,8 +319,11 @@ TEST(CaseLoader, WriteCaseRoundTripsEveryOptionalForm) {
              t);
     t = edit("heading: \"0 deg\"", "heading: \"-10 deg\"", t);
     t = edit("supply: AC", "supply: DC1.5kV", t);
+    t = edit("registration_mass: \"0 kg\" }", "registration_mass: \"0.2 kg\", axial_stiffness: \"12 MN\" }", t);
     t = edit("time_step: \"0.5 ms\"", "time_step: \"0.1234567 ms\"", t);
     const Case c = parse_case(t, "variants.yaml");
+    EXPECT_EQ(c.catenary.steady_arm.axial_stiffness, 12e6);
+    EXPECT_EQ(c.catenary.steady_arm.registration_mass, 0.2);
     EXPECT_EQ(c.catenary.droppers.axial_stiffness, 2e5);
     EXPECT_EQ(c.catenary.droppers.stiffness, 0.0);
     EXPECT_DOUBLE_EQ(c.catenary.droppers.presag[4], 0.048);
@@ -510,6 +517,21 @@ TEST(CaseLoader, DeepNestingIsAnErrorNotACrash) {
     EXPECT_NE(std::string(e.what()).find("too deep"), std::string::npos) << e.what();
 }
 
+// yaml-cpp 0.7's LoadAll loops forever, allocating, on a stray ',' at document level (yaml-cpp
+// issue #1040); the loader must not.
+TEST(CaseLoader, StrayCommaIsASyntaxErrorNotAHang) {
+    for (const std::string t : {",", ",a", " ,a", "# c\n,a", "---\n,a", "- a\n,", "[a]\n,", "{a: 1},", "&x ,",
+                                "\"x\",", ",schema: railcosim.case/1\nname: x\n"}) {
+        const InputError e = error_of(t);
+        EXPECT_NE(std::string(e.what()).find("YAML syntax error"), std::string::npos) << e.what();
+        EXPECT_GT(e.line(), 0) << e.what();
+    }
+    EXPECT_NE(std::string(error_of(valid_text() + "---\n").what()).find("more than one YAML document"),
+              std::string::npos);
+    EXPECT_NE(std::string(error_of("~\n").what()).find("empty case file"), std::string::npos);
+    EXPECT_NE(std::string(error_of("...\n").what()).find("empty case file"), std::string::npos);
+}
+
 // Random damage to the reference case gives a Case or an InputError, never anything else.
 TEST(CaseLoader, MutatedCasesGiveInputErrorOrACase) {
     const std::string& base = valid_text();
@@ -528,7 +550,7 @@ TEST(CaseLoader, MutatedCasesGiveInputErrorOrACase) {
                 case 2: t.insert(pos, 1, alphabet[rng() % alphabet.size()]); break;  // insert one
                 default: t.resize(pos); break;                                       // truncate
             }
-            if (t.empty()) t = "x";
+            if (t.empty()) t.push_back('x');
         }
         try {
             parse_case(t, "mutant.yaml");

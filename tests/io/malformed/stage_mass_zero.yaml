@@ -35,7 +35,7 @@ catenary:
   messenger_support: { vertical_stiffness: "50 kN/m", vertical_damping: "0 N*s/m", mass: "0 kg" }
   damping: { alpha: "0 1/s", beta: "0 s" }
   ends: { termination: absorbing, entry_spans: 0, exit_spans: 0 }
-  mesh: { elements_between_droppers: 6 }
+  mesh: { elements_between_droppers: 12 }
 pantographs:
   - name: front
     model: lumped

@@ -1,0 +1,98 @@
+// End-to-end tests of the command line: check, run, exit codes, determinism.
+#include <gtest/gtest.h>
+
+#include <nlohmann/json.hpp>
+
+#include "cli_runner.hpp"
+
+using railcosim::test::run_cli;
+using railcosim::test::slurp;
+using railcosim::test::source;
+
+namespace {
+std::string temp_dir(const std::string& name) {
+    const auto d = std::filesystem::temp_directory_path() / ("railcosim-test-" + std::to_string(::getpid()) + "-" + name);
+    std::filesystem::remove_all(d);
+    return d.string();
+}
+}  // namespace
+
+TEST(Cli, VersionAndHelp) {
+    const auto v = run_cli("--version");
+    EXPECT_EQ(v.status, 0);
+    EXPECT_NE(v.out.find("railcosim"), std::string::npos);
+    for (const char* sub : {"check", "run", "validate"}) {
+        const auto h = run_cli(std::string(sub) + " --help");
+        EXPECT_EQ(h.status, 0) << sub;
+        EXPECT_NE(h.out.find("Example"), std::string::npos) << sub;
+    }
+}
+
+TEST(Cli, CheckPrintsModelSummary) {
+    const auto r = run_cli("check " + source("examples/en50318/300kmh.yaml"));
+    ASSERT_EQ(r.status, 0) << r.err;
+    for (const char* key : {"spans           10", "droppers        90", "nodes", "elements", "DOFs", "wave speed",
+                            "EN 50119 check", "0.7 C: pass", "initialisation"})
+        EXPECT_NE(r.out.find(key), std::string::npos) << key << "\n" << r.out;
+}
+
+TEST(Cli, BadCaseGivesOneLineErrorAndExitTwo) {
+    const auto r = run_cli("check " + source("tests/io/malformed/zero_tension.yaml"));
+    EXPECT_EQ(r.status, 2);
+    EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << r.err;
+    EXPECT_NE(r.err.find("zero_tension.yaml:"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("tension"), std::string::npos) << r.err;
+}
+
+TEST(Cli, UnwritableOutputDirectoryIsRefused) {
+    const auto r = run_cli("run " + source("tests/app/short_case.yaml") + " -q -o /proc/railcosim-cannot-write");
+    EXPECT_EQ(r.status, 4) << r.err;
+    EXPECT_NE(r.err.find("/proc/railcosim-cannot-write"), std::string::npos) << r.err;
+}
+
+TEST(Cli, RunWritesSummaryAndCsvThatAgree) {
+    const std::string dir = temp_dir("run");
+    const auto r = run_cli("run " + source("tests/app/short_case.yaml") + " -q -o " + dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(slurp(dir + "/summary.json"));
+    EXPECT_EQ(j["schema"], "railcosim.summary/1");
+    EXPECT_TRUE(j["complete"].get<bool>());
+    for (const char* k : {"mean_N", "std_N", "stat_max_N", "stat_min_N", "max_N", "min_N", "loss_of_contact_percent",
+                          "max_uplift_at_support_m", "window_m", "en50367"})
+        EXPECT_TRUE(j["pantographs"][0].contains(k)) << k;
+    for (const char* k : {"wall_s", "simulated_s", "steps", "dofs", "real_time_factor", "initialisation_s"})
+        EXPECT_TRUE(j["performance"].contains(k)) << k;
+    // The CSV's filtered force inside the window gives the summary's mean and extremes.
+    std::istringstream csv(slurp(dir + "/contact_force_reference.csv"));
+    std::string line;
+    std::getline(csv, line);
+    EXPECT_EQ(line, "time_s, position_m, force_raw_N, force_filtered_N");
+    const double from = j["pantographs"][0]["window_m"][0], to = j["pantographs"][0]["window_m"][1];
+    double sum = 0, mx = -1e300, mn = 1e300;
+    long n = 0;
+    while (std::getline(csv, line)) {
+        double t, x, raw, filt;
+        ASSERT_EQ(std::sscanf(line.c_str(), "%lf, %lf, %lf, %lf", &t, &x, &raw, &filt), 4) << line;
+        if (x < from || x > to) continue;
+        sum += filt; mx = std::max(mx, filt); mn = std::min(mn, filt); ++n;
+    }
+    EXPECT_EQ(n, j["pantographs"][0]["samples"].get<long>());
+    EXPECT_NEAR(sum / n, j["pantographs"][0]["mean_N"].get<double>(), 1e-9);
+    EXPECT_EQ(mx, j["pantographs"][0]["max_N"].get<double>());
+    EXPECT_EQ(mn, j["pantographs"][0]["min_N"].get<double>());
+    // Nothing left behind under a temporary name.
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        EXPECT_EQ(e.path().filename().string().find(".tmp-"), std::string::npos) << e.path();
+}
+
+TEST(Cli, TwoRunsAreBitIdentical) {
+    const std::string a = temp_dir("det-a"), b = temp_dir("det-b");
+    ASSERT_EQ(run_cli("run " + source("tests/app/short_case.yaml") + " -q -o " + a).status, 0);
+    ASSERT_EQ(run_cli("run " + source("tests/app/short_case.yaml") + " -q -o " + b).status, 0);
+    EXPECT_EQ(slurp(a + "/contact_force_reference.csv"), slurp(b + "/contact_force_reference.csv"));
+    // Every result is identical; only the wall-clock timings in "performance" may differ.
+    auto ja = nlohmann::json::parse(slurp(a + "/summary.json")), jb = nlohmann::json::parse(slurp(b + "/summary.json"));
+    for (auto* j : {&ja, &jb})
+        for (const char* k : {"wall_s", "real_time_factor", "initialisation_s"}) (*j)["performance"].erase(k);
+    EXPECT_EQ(ja.dump(), jb.dump());
+}

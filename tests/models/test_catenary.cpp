@@ -1,0 +1,238 @@
+// Catenary builder and initialiser (src/models/catenary.hpp) on the EN 50318 reference case
+// (examples/en50318/300kmh.yaml): counts, initialisation residuals, dropper tensions, design
+// height of the statically loaded contact wire, end terminations, a 20-span catenary.
+#include "models/catenary.hpp"
+
+#include <gtest/gtest.h>
+
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <string>
+
+#include "core/case.hpp"
+#include "fem/nonlinear.hpp"
+#include "fem/solver.hpp"
+#include "geometry/track.hpp"
+#include "io/case_loader.hpp"
+
+using namespace railcosim;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+
+namespace {
+
+const std::string kCasePath = std::string(RAILCOSIM_SOURCE_DIR) + "/examples/en50318/300kmh.yaml";
+
+const Case& en50318() {
+    static const Case c = io::load_case(kCasePath);
+    return c;
+}
+
+// Built once and shared by the tests (the initialisation is the expensive part).
+const models::CatenaryModel& en50318_catenary() {
+    static const geometry::StraightTrack track(en50318().track.heading_rad);
+    static const models::CatenaryModel m = models::build_catenary(en50318().catenary, track);
+    return m;
+}
+
+struct Static {
+    fem::FeSystem sys;
+    VectorXd d;
+};
+
+Static solve_static(const models::CatenaryModel& m, const VectorXd* f_extra = nullptr) {
+    Static s;
+    s.sys = fem::assemble(m.fe);
+    const fem::FactorisedSpd K(s.sys.K);
+    s.d = fem::solve_static(m.fe, s.sys, K, f_extra ? *f_extra : VectorXd::Zero(s.sys.n)).d;
+    return s;
+}
+
+// Largest |height − design height| of the statically loaded contact wire at the given nodes.
+double max_height_error(const models::CatenaryModel& m, const Static& st, const std::vector<int>& nodes, double h) {
+    double e = 0.0;
+    for (int n : nodes) {
+        const Vector3d p = m.fe.nodes[static_cast<std::size_t>(n)].p0_W + fem::node_translation(st.sys, st.d, n);
+        e = std::max(e, std::abs(p.z() - h));
+    }
+    return e;
+}
+
+}  // namespace
+
+TEST(Catenary, En50318CountsAndLayout) {
+    const Case& c = en50318();
+    const models::CatenaryModel& m = en50318_catenary();
+    // Case data: 10 spans of 60 m, 9 droppers per span, no entry/exit spans.
+    EXPECT_EQ(m.counts.spans, 10);
+    EXPECT_EQ(m.counts.droppers, 90);
+    ASSERT_EQ(m.dropper_bars.size(), 90u);
+    ASSERT_EQ(m.dropper_s.size(), 90u);
+    ASSERT_EQ(m.cw_dropper_nodes.size(), 90u);
+    ASSERT_EQ(m.cw_support_nodes.size(), 11u);
+    ASSERT_EQ(m.support_s.size(), 11u);
+    EXPECT_DOUBLE_EQ(m.span_length, 60.0);
+    EXPECT_DOUBLE_EQ(m.first_span_start_s, 0.0);
+    EXPECT_DOUBLE_EQ(m.last_span_end_s, 600.0);
+    for (int k = 0; k <= 10; ++k) EXPECT_DOUBLE_EQ(m.support_s[static_cast<std::size_t>(k)], 60.0 * k);
+    for (int span = 0; span < 10; ++span)
+        for (std::size_t i = 0; i < 9; ++i)
+            EXPECT_NEAR(m.dropper_s[static_cast<std::size_t>(span) * 9 + i], 60.0 * span + c.catenary.droppers.positions[i], 1e-12);
+    // Contact-wire radius sqrt(A/π), A = 150 mm².
+    EXPECT_NEAR(m.contact_wire_radius, std::sqrt(150e-6 / std::numbers::pi), 1e-15);
+    // Mesh: 10 intervals per span per wire (9 droppers), n beams each => 100 n beams per wire.
+    const int n = c.catenary.mesh.elements_between_droppers;
+    EXPECT_EQ(m.counts.beams, 2 * 10 * 10 * n);
+    EXPECT_EQ(m.contact_wire_chain.size(), static_cast<std::size_t>(100 * n));
+    // Bars: 90 droppers + one steady arm per support (absorbing ends: all 11 supports have arms).
+    EXPECT_EQ(m.counts.bars, 90 + 11);
+    // Contact-wire chain: consecutive beams share nodes and run along the track (+x).
+    for (std::size_t k = 0; k + 1 < m.contact_wire_chain.size(); ++k) {
+        const fem::Beam& a = m.fe.beams[static_cast<std::size_t>(m.contact_wire_chain[k])];
+        const fem::Beam& b = m.fe.beams[static_cast<std::size_t>(m.contact_wire_chain[k + 1])];
+        ASSERT_EQ(a.j, b.i) << k;
+        EXPECT_GT(m.fe.nodes[static_cast<std::size_t>(a.j)].p0_W.x(), m.fe.nodes[static_cast<std::size_t>(a.i)].p0_W.x());
+    }
+    // Stagger ±0.2 m at the supports (Eq. 5.1), contact wire at 5.3 m.
+    for (std::size_t k = 0; k < m.cw_support_nodes.size(); ++k) {
+        const Vector3d& p = m.fe.nodes[static_cast<std::size_t>(m.cw_support_nodes[k])].p0_W;
+        EXPECT_NEAR(p.x(), 60.0 * static_cast<double>(k), 1e-12);
+        EXPECT_NEAR(p.y(), k % 2 == 0 ? 0.2 : -0.2, 1e-12);
+        EXPECT_NEAR(p.z(), 5.3, 1e-12);
+    }
+}
+
+// §5.1.3: after the initialisation the loaded contact wire sits at the design height at every
+// dropper and support; the acceptance limit 0.1 mm is the brief's (well below the mm-scale
+// quantities EN 50318 compares).
+TEST(Catenary, En50318InitialisationResidualsAndDropperTension) {
+    const models::CatenaryModel& m = en50318_catenary();
+    EXPECT_LT(m.init.max_deviation_droppers_m, 1e-4);
+    EXPECT_LT(m.init.max_deviation_supports_m, 1e-4);
+    EXPECT_GE(m.init.geometry_iterations, 1);
+    EXPECT_GT(m.init.min_dropper_tension_N, 0.0);
+    std::printf("[ info ] EN 50318 catenary: %d DOFs, %d geometry iterations, deviation %.2e m (droppers) "
+                "%.2e m (supports), dropper tension %.1f..%.1f N, %.3f s\n",
+                m.counts.dofs, m.init.geometry_iterations, m.init.max_deviation_droppers_m,
+                m.init.max_deviation_supports_m, m.init.min_dropper_tension_N, m.init.max_dropper_tension_N,
+                m.init.seconds);
+
+    // Independent check on the final model: the static solution, dropper by dropper.
+    const Static st = solve_static(m);
+    const fem::SlackBars slack(m.fe, st.sys);
+    ASSERT_EQ(slack.size(), 90u);
+    for (std::size_t k = 0; k < slack.size(); ++k) {
+        const double N = slack.force(k, st.d);
+        EXPECT_GT(N, 0.0) << "dropper " << k;
+    }
+    // Per dropper: the contact wire is held at equal heights (5.3 m) at every dropper and support,
+    // so as a taut string each dropper carries half the weight of the two adjacent wire intervals
+    // a_l, a_r, plus the claw and the half of its own consistent mass lumped at the wire:
+    //     N_i = g (ρA (a_l + a_r)/2 + m_claw + m_dropper/2).
+    // Bending (EI = 195 N·m², T = 20 kN) changes this by O(sqrt(EI/T)/a) = 0.099 m / 5 m = 2 %.
+    const Case& c = en50318();
+    const double g = 9.80665;
+    const auto& pos = c.catenary.droppers.positions;
+    for (std::size_t k = 0; k < slack.size(); ++k) {
+        const std::size_t i = k % pos.size();
+        const double left = i == 0 ? pos[0] : pos[i] - pos[i - 1];
+        const double right = i + 1 == pos.size() ? 60.0 - pos[i] : pos[i + 1] - pos[i];
+        const fem::Bar& bar = m.fe.bars[static_cast<std::size_t>(slack.model_index(k))];
+        const double expected =
+            g * (c.catenary.contact_wire.mass_per_length * 0.5 * (left + right) + c.catenary.contact_wire.claw_mass +
+                 0.5 * bar.mass_kg);
+        EXPECT_NEAR(slack.force(k, st.d), expected, 0.02 * expected) << "dropper " << k;
+    }
+
+    // Design height (no pre-sag in this case: 5.3 m at every dropper and support).
+    EXPECT_LT(max_height_error(m, st, m.cw_dropper_nodes, 5.3), 1e-4);
+    EXPECT_LT(max_height_error(m, st, m.cw_support_nodes, 5.3), 1e-4);
+    // And the contact wire between droppers is not at 5.3 m (the check above can see a sag).
+    const fem::Beam& mid = m.fe.beams[static_cast<std::size_t>(m.contact_wire_chain[5 * 60 + 30 + 3])];
+    const Vector3d p = m.fe.nodes[static_cast<std::size_t>(mid.i)].p0_W + fem::node_translation(st.sys, st.d, mid.i);
+    EXPECT_LT(p.z(), 5.3 - 1e-4);
+}
+
+TEST(Catenary, PinnedAndAbsorbingTerminationsBothBuild) {
+    const geometry::StraightTrack track;
+    CatenaryConfig cfg = en50318().catenary;
+    cfg.spans = 4;
+    for (const char* t : {"pinned", "absorbing"}) {
+        cfg.ends.termination = t;
+        models::CatenaryModel m;
+        ASSERT_NO_THROW(m = models::build_catenary(cfg, track)) << t;
+        EXPECT_EQ(m.counts.droppers, 36) << t;
+        EXPECT_LT(m.init.max_deviation_droppers_m, 1e-4) << t;
+        EXPECT_LT(m.init.max_deviation_supports_m, 1e-4) << t;
+        EXPECT_GT(m.init.min_dropper_tension_N, 0.0) << t;
+        const Static st = solve_static(m);
+        EXPECT_LT(max_height_error(m, st, m.cw_dropper_nodes, 5.3), 1e-4) << t;
+        EXPECT_LT(max_height_error(m, st, m.cw_support_nodes, 5.3), 1e-4) << t;
+        // Pinned: the end supports are pins, not steady arms (5 supports, 3 arms); absorbing: 5 arms
+        // and a dashpot sqrt(Tρ) per wire end.
+        const bool pinned = std::string(t) == "pinned";
+        EXPECT_EQ(m.counts.bars, 36 + (pinned ? 3 : 5)) << t;
+        int dashpots = 0;
+        for (const fem::SpringDamper& s : m.fe.springs)
+            if (s.damping[2] > 0.0 && s.stiffness[2] == 0.0) {
+                ++dashpots;
+                EXPECT_TRUE(std::abs(s.damping[2] - std::sqrt(20000.0 * 1.35)) < 1e-9 ||
+                            std::abs(s.damping[2] - std::sqrt(16000.0 * 1.07)) < 1e-9);
+            }
+        EXPECT_EQ(dashpots, pinned ? 0 : 4) << t;
+    }
+}
+
+TEST(Catenary, WaveSpeedIsSqrtTensionOverMass) {
+    // EN 50119: C = sqrt(T/ρ) = sqrt(20000/1.35) = 121.716 m/s for the EN 50318 contact wire.
+    EXPECT_NEAR(models::wave_speed(en50318().catenary.contact_wire), std::sqrt(20000.0 / 1.35), 1e-12);
+}
+
+TEST(Catenary, TwentySpansInitialise) {
+    const geometry::StraightTrack track;
+    CatenaryConfig cfg = en50318().catenary;
+    cfg.spans = 20;
+    const auto t0 = std::chrono::steady_clock::now();
+    const models::CatenaryModel m = models::build_catenary(cfg, track);
+    const double s = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    std::printf("[ info ] 20-span EN 50318 catenary: %d DOFs, %d geometry iterations, built in %.3f s\n",
+                m.counts.dofs, m.init.geometry_iterations, s);
+    EXPECT_EQ(m.counts.droppers, 180);
+    EXPECT_LT(m.init.max_deviation_droppers_m, 1e-4);
+    EXPECT_LT(m.init.max_deviation_supports_m, 1e-4);
+    EXPECT_GT(m.init.min_dropper_tension_N, 0.0);
+}
+
+// A static uplift of 120 N (the EN 50318 pantograph's static force) under the dropper at 55 m of
+// span 5 (s = 295 m) slackens that dropper. The problem is well posed — the solution is that of the
+// model without the dropper — but solve_static's fixed-point slack iteration (src/fem/nonlinear.cpp)
+// contracts only by ≈ k_dropper / (k_dropper + k_wire) per iteration and throws NumericalError after
+// 50 iterations. The same happens in run_pantograph_catenary's static start for
+// simulation.start_position: "295 m". Disabled: documents the bug reported to the lead.
+TEST(Catenary, StaticUpliftUnderADropperConverges) {
+    const models::CatenaryModel& m = en50318_catenary();
+    const std::size_t k = 44;  // span 5 (0-based 4), dropper at 55 m
+    const fem::FeSystem sys = fem::assemble(m.fe);
+    VectorXd f = VectorXd::Zero(sys.n);
+    f[sys.free_dof(m.cw_dropper_nodes[k], 2)] = 120.0;
+    const fem::FactorisedSpd K(sys.K);
+    fem::StaticResult r;
+    ASSERT_NO_THROW(r = fem::solve_static(m.fe, sys, K, f));
+    const fem::SlackBars slack(m.fe, sys);
+    ASSERT_EQ(slack.model_index(k), m.dropper_bars[k]);
+    EXPECT_EQ(slack.force(k, r.d), 0.0);
+    // Reference: the same model without that dropper (its weight kept as lumped masses at its ends).
+    fem::FeModel without = m.fe;
+    const fem::Bar bar = without.bars[static_cast<std::size_t>(m.dropper_bars[k])];
+    without.bars.erase(without.bars.begin() + m.dropper_bars[k]);
+    without.masses.push_back({bar.i, 0.5 * bar.mass_kg});
+    without.masses.push_back({bar.j, 0.5 * bar.mass_kg});
+    const fem::FeSystem s2 = fem::assemble(without);
+    ASSERT_EQ(s2.n, sys.n);
+    const fem::FactorisedSpd K2(s2.K);
+    const fem::StaticResult r2 = fem::solve_static(without, s2, K2, f);
+    const int node = m.cw_dropper_nodes[k];
+    EXPECT_NEAR((fem::node_translation(sys, r.d, node) - fem::node_translation(s2, r2.d, node)).norm(), 0.0, 1e-8);
+}
