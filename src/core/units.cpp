@@ -266,11 +266,9 @@ private:
             } else if (had_ws && is_symbol_char()) {
                 // "N m": a space multiplies
             } else {
-                {
                 const auto lead = static_cast<unsigned char>(t_[pos_]);
                 const std::size_t len = lead >= 0xF0 ? 4 : lead >= 0xE0 ? 3 : lead >= 0xC0 ? 2 : 1;
                 fail("unexpected " + quote(t_.substr(pos_, len)));
-            }
             }
         }
     }

@@ -110,6 +110,7 @@ const RayleighConfig& group_damping(const DampingConfig& d, const std::optional<
 // Everything of the layout that does not change during the initialisation.
 struct Layout {
     int total_spans = 0;
+    std::vector<double> support_s;    // track position of each support; 0 = start of the first modelled span
     std::vector<AttachPoint> cw, mw;  // attachment points of each wire
     std::vector<double> dropper_s;
 };
@@ -121,7 +122,8 @@ Layout make_layout(const CatenaryConfig& c, const geometry::TrackGeometry& track
     const std::vector<double> sag = messenger_sag_guess(c, g);
     int dropper = 0;
     for (int k = 0; k <= lay.total_spans; ++k) {
-        const double s0 = k * L;
+        const double s0 = (k - c.ends.entry_spans) * L;  // entry spans at negative positions
+        lay.support_s.push_back(s0);
         const double b0 = stagger_at_support(c, k);
         const geometry::TrackFrame f0 = track.frame(s0);
         // Eq. 5.1–5.2: r_cw = r_t + A_t [0, ±b, h_cw],  r_mw = r_cw + A_t [0, 0, h_e].
@@ -356,7 +358,7 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     // pre-stress T0 on the updated messenger geometry.
     Built fin = build_mesh(c, lay, mw_nodes, tension, track);
     std::vector<Eigen::Vector3d> tangents;
-    for (int k = 0; k <= lay.total_spans; ++k) tangents.push_back(track.frame(k * c.span_length).tangent());
+    for (double s : lay.support_s) tangents.push_back(track.frame(s).tangent());
     add_supports(c, fin, cw_reac, mw_reac, tangents);
     const fem::FeSystem fsys = fem::assemble(fin.fe);
     const fem::FactorisedSpd Kf(fsys.K);
@@ -379,7 +381,7 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         out.init.max_deviation_droppers_m = std::max(out.init.max_deviation_droppers_m, std::abs(dev));
     }
     for (std::size_t k = 0; k < fin.cw_support_nodes.size(); ++k) {
-        const double dev = track.frame(lay.cw[0].s + k * c.span_length).normal().dot(
+        const double dev = track.frame(lay.support_s[k]).normal().dot(
             fem::node_translation(fsys, st.d, fin.cw_support_nodes[k]));
         out.init.max_deviation_supports_m = std::max(out.init.max_deviation_supports_m, std::abs(dev));
     }
@@ -387,14 +389,14 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     out.fe = std::move(fin.fe);
     out.contact_wire_chain = fin.cw.beams;
     out.cw_support_nodes = fin.cw_support_nodes;
-    for (int k = 0; k <= lay.total_spans; ++k) out.support_s.push_back(k * c.span_length);
+    out.support_s = lay.support_s;
     out.dropper_bars = fin.dropper_bars;
     out.dropper_s = lay.dropper_s;
     for (int bar : fin.dropper_bars) out.cw_dropper_nodes.push_back(out.fe.bars[static_cast<std::size_t>(bar)].i);
     out.contact_wire_radius = std::sqrt(c.contact_wire.area / M_PI);
     out.span_length = c.span_length;
-    out.first_span_start_s = c.ends.entry_spans * c.span_length;
-    out.last_span_end_s = (c.ends.entry_spans + c.spans) * c.span_length;
+    out.first_span_start_s = 0.0;
+    out.last_span_end_s = c.spans * c.span_length;
     out.counts.spans = lay.total_spans;
     out.counts.droppers = static_cast<int>(ndrop);
     out.counts.nodes = static_cast<int>(out.fe.nodes.size());

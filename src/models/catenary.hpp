@@ -2,8 +2,8 @@
 // (thesis Eq. 5.1–5.2) -> FE mesh (§5.1.2) -> initialised model whose contact wire, loaded by
 // gravity and tension, sits at the design height at every dropper and support (§5.1.3, ch. 14).
 //
-// Layout (simple catenary, one section): supports at s_k = k·L, k = 0..N (N spans including entry
-// and exit spans). At support k the contact wire is at r_t + A_t [0, b_k, h_cw] and the messenger
+// Layout (simple catenary, one section): supports at s_k = (k − n_entry)·L, k = 0..N (N spans
+// including entry and exit spans), so s = 0 is the start of the first modelled span. At support k the contact wire is at r_t + A_t [0, b_k, h_cw] and the messenger
 // h_e above it (Eq. 5.1–5.2); between supports both wires run straight in plan. At each dropper the
 // contact wire is at h_cw minus the design pre-sag.
 //
@@ -59,7 +59,7 @@ struct CatenaryModel {
     std::vector<double> dropper_s;       // track position of each dropper, m
     std::vector<int> cw_dropper_nodes;
     double contact_wire_radius = 0.0;    // m, sqrt(A/π)
-    double first_span_start_s = 0.0;     // track position of the first modelled (non-entry) span
+    double first_span_start_s = 0.0;     // track position of the first modelled (non-entry) span: 0
     double last_span_end_s = 0.0;        // end of the last modelled span
     double span_length = 0.0;
     CatenaryCounts counts;

@@ -8,7 +8,7 @@ constexpr double kBeta = 0.25, kGamma = 0.5;  // Newmark trapezoidal rule, as th
 }
 
 LumpedPantograph::LumpedPantograph(const PantographConfig& cfg, const geometry::TrackGeometry& track,
-                                   double speed_m_s, double start_s_m, double dt_s, double head_height_m)
+                                   double speed_m_s, double start_s_m, double dt_s, double equilibrium_head_height_m)
     : name_(cfg.name), track_(track), speed_(speed_m_s), s0_(start_s_m), dt_(dt_s), f_static_(cfg.static_force),
       roof_height_(cfg.roof_height), strip_length_(cfg.strip_length) {
     const auto n = static_cast<Eigen::Index>(cfg.stages.size());
@@ -32,13 +32,18 @@ LumpedPantograph::LumpedPantograph(const PantographConfig& cfg, const geometry::
     const Eigen::MatrixXd A = M_ + kGamma * dt_ * C_ + kBeta * dt_ * dt_ * K_;
     A_inv_ = A.inverse();
     z0_.resize(n);
-    for (Eigen::Index i = 0; i < n; ++i) z0_[i] = head_height_m * static_cast<double>(i + 1) / static_cast<double>(n);
+    for (Eigen::Index i = 0; i < n; ++i)
+        z0_[i] = equilibrium_head_height_m * static_cast<double>(i + 1) / static_cast<double>(n);
+    Eigen::VectorXd e = Eigen::VectorXd::Zero(n);
+    e[n - 1] = 1.0;
+    head_flex_ = K_.ldlt().solve(e);
+    head_compliance_ = head_flex_[n - 1];
 }
 
-PantographState LumpedPantograph::initial_state(double t0) const {
+PantographState LumpedPantograph::static_state(double contact_force_N, double t0) const {
     PantographState s;
     s.t = t0;
-    s.z = z0_;
+    s.z = z0_ + head_flex_ * (f_static_ - contact_force_N);
     s.zd = Eigen::VectorXd::Zero(z0_.size());
     s.zdd = Eigen::VectorXd::Zero(z0_.size());
     return s;

@@ -30,10 +30,10 @@ struct PantographState {
 
 class LumpedPantograph {
 public:
-    // head_height_m: height of the strip surface above the base in the initial static equilibrium
-    // (found from the statically loaded catenary at the start position).
+    // equilibrium_head_height_m: height of the strip surface above the base at which the contact
+    // force equals the static uplift (the design contact-wire height).
     LumpedPantograph(const PantographConfig& cfg, const geometry::TrackGeometry& track, double speed_m_s,
-                     double start_s_m, double dt_s, double head_height_m);
+                     double start_s_m, double dt_s, double equilibrium_head_height_m);
 
     const std::string& name() const { return name_; }
     int stages() const { return static_cast<int>(m_.size()); }
@@ -42,8 +42,11 @@ public:
     // Track position of the base at time t.
     double position(double t) const { return s0_ + speed_ * t; }
 
-    // The static equilibrium (contact force = static uplift), at rest, at time t0.
-    PantographState initial_state(double t0) const;
+    // Static compliance of the head: its rise per newton less contact force, (K⁻¹)_head,head.
+    double head_compliance() const { return head_compliance_; }
+    double equilibrium_head_height() const { return z0_[z0_.size() - 1]; }
+    // Static equilibrium at rest under contact force F_c, at time t0: z = z_0 + K⁻¹ e_head (F_static − F_c).
+    PantographState static_state(double contact_force_N, double t0) const;
     double roof_height() const { return roof_height_; }
 
     cosim::StripKinematics strip(const PantographState& s) const;
@@ -57,7 +60,9 @@ private:
     Eigen::VectorXd m_;
     Eigen::MatrixXd M_, C_, K_;
     Eigen::MatrixXd A_inv_;   // (M + γΔt C + βΔt² K)⁻¹, small and dense
-    Eigen::VectorXd z0_;      // stage heights of the static equilibrium
+    Eigen::VectorXd z0_;      // stage heights where the contact force equals the static uplift
+    Eigen::VectorXd head_flex_;  // K⁻¹ e_head
+    double head_compliance_ = 0.0;
 };
 
 }  // namespace railcosim::models

@@ -71,7 +71,7 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     RunResult res;
     const double dt = c.simulation.time_step > 0.0 ? c.simulation.time_step : default_time_step(c);
     const double V = c.simulation.speed;
-    const double start = c.simulation.start_position > 0.0 ? c.simulation.start_position : cat.first_span_start_s;
+    const double start = c.simulation.start_position;  // default 0: the first support of the first modelled span
     const double end = c.simulation.end_position > 0.0 ? c.simulation.end_position : cat.last_span_end_s;
     const fem::FeSystem sys = fem::assemble(cat.fe);
     const fem::SlackBars slack(cat.fe, sys);
@@ -96,6 +96,14 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     std::vector<double> head_height(np, 0.0);
     std::vector<contact::ContactMemory> memory(np);
     Eigen::VectorXd d0;
+    std::vector<LumpedPantograph> pantos;
+    for (std::size_t p = 0; p < np; ++p) {
+        // Equilibrium (F_c = static uplift) with the strip at the design contact-wire height.
+        const double h_eq = c.catenary.contact_wire_height - c.pantographs[p].roof_height - cat.contact_wire_radius +
+                            static_penetration(law, c.pantographs[p].static_force);
+        pantos.emplace_back(c.pantographs[p], track, V, s_start[p], dt, h_eq);
+    }
+    std::vector<double> start_force(np, 0.0);
     {
         const fem::FactorisedSpd K(sys.K);
         const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sys.n);
@@ -111,7 +119,8 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
             st.n_W = f.normal();
             return st;
         };
-        // Head height that puts the strip at the static force's penetration below the wire at d0.
+        // Static contact force and head height of pantograph p on the wire at d0: the head at
+        // h_eq + c_p (F_static − F) (pantograph compliance c_p) meets the wire with penetration δ(F).
         auto place = [&](std::size_t p) {
             const contact::StripState probe = strip_at(p, 0.0);
             const contact::ContactResult r = wire.evaluate(d0, zero, probe, memory[p]);
@@ -120,11 +129,18 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
                                  fmt::format("pantographs[{}]", p),
                                  "the contact wire is not above the contact strip at the start position "
                                  "(strip too short for the stagger?)");
-            head_height[p] = probe.n_W.dot(r.p_wire_W - probe.p_a_W) - cat.contact_wire_radius +
-                             static_penetration(law, c.pantographs[p].static_force);
+            const double wire_bottom = probe.n_W.dot(r.p_wire_W - probe.p_a_W) - cat.contact_wire_radius;
+            const double fs = c.pantographs[p].static_force, cp = pantos[p].head_compliance();
+            const double h_eq = pantos[p].equilibrium_head_height();
+            auto gap = [&](double F) { return h_eq + cp * (fs - F) - wire_bottom - static_penetration(law, F); };
+            double lo = 0.0, hi = 10.0 * fs + 1.0;  // gap decreases with F: bisection
+            if (gap(lo) <= 0.0) { start_force[p] = 0.0; head_height[p] = h_eq + cp * fs; return; }
+            for (int i = 0; i < 200 && hi - lo > 1e-12 * fs; ++i) (gap(0.5 * (lo + hi)) > 0.0 ? lo : hi) = 0.5 * (lo + hi);
+            start_force[p] = 0.5 * (lo + hi);
+            head_height[p] = h_eq + cp * (fs - start_force[p]);
         };
         // Fixed point on the wire's static deflection under the static contact forces (3 passes: the
-        // deflection changes the contact point by far less than a millimetre after the first).
+        // deflection moves the contact point by far less than a millimetre after the first).
         Eigen::VectorXd f_contact(sys.n);
         for (int pass = 0; pass < 3; ++pass) {
             f_contact.setZero();
@@ -139,16 +155,14 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         for (std::size_t p = 0; p < np; ++p) place(p);  // on the final static shape
     }
 
-    std::vector<LumpedPantograph> pantos;
     std::vector<PantographState> ps(np), ps_trial(np);
     std::vector<cosim::ContactLoad> load(np);
     std::vector<contact::ContactResult> contact_res(np);
     for (std::size_t p = 0; p < np; ++p) {
-        pantos.emplace_back(c.pantographs[p], track, V, s_start[p], dt, head_height[p]);
-        ps[p] = pantos[p].initial_state(0.0);
+        ps[p] = pantos[p].static_state(start_force[p], 0.0);
         ps_trial[p] = ps[p];
         const geometry::TrackFrame f = track.frame(s_start[p]);
-        for (int i = 0; i < 3; ++i) load[p].force_W[i] = -c.pantographs[p].static_force * f.normal()[i];
+        for (int i = 0; i < 3; ++i) load[p].force_W[i] = -start_force[p] * f.normal()[i];
         res.pantographs.push_back({});
         res.pantographs[p].name = c.pantographs[p].name;
         res.pantographs[p].stage_height_m.resize(c.pantographs[p].stages.size());
@@ -227,7 +241,7 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
             PantographRecord& rec = res.pantographs[p];
             rec.time_s.push_back(ps[p].t);
             rec.position_m.push_back(pantos[p].position(ps[p].t));
-            rec.force_N.push_back(step == 0 ? c.pantographs[p].static_force : contact_res[p].force_N);
+            rec.force_N.push_back(step == 0 ? start_force[p] : contact_res[p].force_N);
             rec.lateral_on_strip_m.push_back(step == 0 ? 0.0 : contact_res[p].lambda_m - 0.5 * pantos[p].strip_length());
             rec.head_height_m.push_back(pantos[p].roof_height() + ps[p].z[ps[p].z.size() - 1]);
             for (Eigen::Index i = 0; i < ps[p].z.size(); ++i) rec.stage_height_m[static_cast<std::size_t>(i)].push_back(ps[p].z[i]);

@@ -53,7 +53,7 @@ TEST(Pantograph, StaticContactForceKeepsTheEn50318PantographAtRest) {
     EXPECT_EQ(p.name(), "reference");
     EXPECT_DOUBLE_EQ(p.static_force(), 120.0);
     EXPECT_DOUBLE_EQ(p.strip_length(), 1.2);
-    models::PantographState s = p.initial_state(0.0), next;
+    models::PantographState s = p.static_state(p.static_force(), 0.0), next;
     EXPECT_NEAR(s.z[1], head, 1e-15);  // the head stage is at the given head height
     EXPECT_LT(s.z[0], s.z[1]);
     const Eigen::VectorXd z0 = s.z;
@@ -79,7 +79,7 @@ TEST(Pantograph, OneStageStepResponseMatchesDampedOscillator) {
     const double w = std::sqrt(k / m), zeta = c / (2.0 * m * w), wd = w * std::sqrt(1.0 - zeta * zeta);
     ASSERT_NEAR(zeta, 0.5, 1e-12);
     const models::LumpedPantograph p(one_stage(m, k, c, F0), track, 50.0, 0.0, dt, 0.8);
-    models::PantographState s = p.initial_state(0.0), next;
+    models::PantographState s = p.static_state(p.static_force(), 0.0), next;
     const double z0 = s.z[0];
     EXPECT_NEAR(z0, 0.8, 1e-15);
     const double dz_final = -dF / k;
@@ -111,7 +111,7 @@ TEST(Pantograph, TwoStageStaticStiffnessIsSeriesSprings) {
     const PantographConfig& pc = c.pantographs.at(0);
     const double k1 = pc.stages[0].stiffness, k2 = pc.stages[1].stiffness, dF = 5.0, dt = 1e-3;
     const models::LumpedPantograph p(pc, track, 0.0, 0.0, dt, 1.0);
-    models::PantographState s = p.initial_state(0.0), next;
+    models::PantographState s = p.static_state(p.static_force(), 0.0), next;
     const Eigen::VectorXd z0 = s.z;
     for (int i = 0; i < 60000; ++i) {  // 60 s: frame mode ω ≈ sqrt(50/22.2) = 1.5 rad/s, ζ ≈ 90/(2·22.2·1.5) = 1.35, slowest decay rate ≈ 0.66/s
         p.step(s, load_of(p.static_force() + dF, track, 0.0), next);
@@ -131,7 +131,7 @@ TEST(Pantograph, StripEndsAcrossTheTrackAtRoofPlusHeadHeight) {
     pc.roof_height = 3.9;
     const double V = 80.0, s0 = 12.0, head = 1.6;
     const models::LumpedPantograph p(pc, track, V, s0, 1e-3, head);
-    models::PantographState s = p.initial_state(0.25);
+    models::PantographState s = p.static_state(p.static_force(), 0.25);
     s.z[0] = head + 0.03;
     s.zd[0] = -0.2;
     EXPECT_DOUBLE_EQ(p.position(0.25), s0 + V * 0.25);
@@ -149,4 +149,18 @@ TEST(Pantograph, StripEndsAcrossTheTrackAtRoofPlusHeadHeight) {
     EXPECT_NEAR((vb - v_exact).norm(), 0.0, 1e-12);
     EXPECT_NEAR(k.n_W[2], 1.0, 1e-15);
     EXPECT_DOUBLE_EQ(k.time_s, 0.25);
+}
+
+// Static compliance of the head of a series of stages: Σ 1/k_i (springs in series), and the static
+// state under a smaller contact force rises by exactly that compliance times the difference.
+TEST(Pantograph, StaticStateFollowsTheSeriesCompliance) {
+    const Case c = io::load_case(kCasePath);
+    const geometry::StraightTrack track(c.track.heading_rad);
+    const PantographConfig& pc = c.pantographs.at(0);
+    const models::LumpedPantograph p(pc, track, 0.0, 0.0, 1e-3, 1.3);
+    const double series = 1.0 / pc.stages[0].stiffness + 1.0 / pc.stages[1].stiffness;  // 1/50 + 1/4200 m/N
+    EXPECT_NEAR(p.head_compliance(), series, 1e-12 * series);
+    const models::PantographState s = p.static_state(p.static_force() - 10.0, 0.0);
+    EXPECT_NEAR(s.z[1] - 1.3, 10.0 * series, 1e-12);
+    EXPECT_NEAR(s.z[0] - p.static_state(p.static_force(), 0.0).z[0], 10.0 / pc.stages[0].stiffness, 1e-12);
 }
