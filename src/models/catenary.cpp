@@ -299,40 +299,70 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     CatenaryModel out;
     Built b;
     fem::FeSystem sys;
+    const auto nd = static_cast<Eigen::Index>(ndrop);
+    Eigen::VectorXd T0 = Eigen::VectorXd::Zero(nd);
+    Eigen::PartialPivLU<Eigen::MatrixXd> J_lu;  // Jacobian of the first geometry, reused (chord method)
+    // Load of the dropper pre-stress T: Σ T_i h_i with h_i = −g_i (assembly convention, model.hpp).
+    auto prestress_load = [&](const Built& bm, const fem::FeSystem& sy, const Eigen::VectorXd& T, Eigen::Index col,
+                              Eigen::MatrixXd* H) {
+        Eigen::VectorXd f = Eigen::VectorXd::Zero(sy.n);
+        for (std::size_t i = 0; i < ndrop; ++i) {
+            const fem::Bar& bar = bm.fe.bars[static_cast<std::size_t>(bm.dropper_bars[i])];
+            const auto dofs = fem::bar_free_dofs(sy, bar);
+            const auto gvec = fem::bar_direction_vector(bm.fe.nodes[static_cast<std::size_t>(bar.i)].p0_W,
+                                                        bm.fe.nodes[static_cast<std::size_t>(bar.j)].p0_W);
+            for (int k = 0; k < 6; ++k) {
+                const int a = dofs[static_cast<std::size_t>(k)];
+                if (a < 0) continue;
+                if (H) (*H)(a, col + static_cast<Eigen::Index>(i)) -= gvec[k];
+                else f[a] -= gvec[k] * T[static_cast<Eigen::Index>(i)];
+            }
+        }
+        return f;
+    };
+    // r_i = ζ·u of the contact wire at dropper i (0 when the wire is at its design height).
+    auto residual = [&](const Built& bm, const fem::FeSystem& sy, const Eigen::MatrixXd& U, Eigen::Index col) {
+        Eigen::VectorXd r(nd);
+        for (std::size_t i = 0; i < ndrop; ++i) {
+            const int node = bm.fe.bars[static_cast<std::size_t>(bm.dropper_bars[i])].i;
+            const Eigen::Vector3d zeta = track.frame(lay.dropper_s[i]).normal();
+            double v = 0.0;
+            for (int k = 0; k < 3; ++k) {
+                const int a = sy.free_dof(node, k);
+                if (a >= 0) v += zeta[k] * U(a, col);
+            }
+            r[static_cast<Eigen::Index>(i)] = v;
+        }
+        return r;
+    };
     for (int iter = 1;; ++iter) {
         b = build_mesh(c, lay, mw_nodes, {}, track);
         pin_supports(b);
         sys = fem::assemble(b.fe);
         const fem::FactorisedSpd K(sys.K);
-        // Unit pre-stress load of each dropper: h_i = −g_i (assembly convention, model.hpp).
-        Eigen::MatrixXd rhs = Eigen::MatrixXd::Zero(sys.n, static_cast<Eigen::Index>(ndrop) + 1);
-        rhs.col(0) = sys.f_const;
-        for (std::size_t i = 0; i < ndrop; ++i) {
-            const fem::Bar& bar = b.fe.bars[static_cast<std::size_t>(b.dropper_bars[i])];
-            const auto dofs = fem::bar_free_dofs(sys, bar);
-            const auto gvec = fem::bar_direction_vector(b.fe.nodes[static_cast<std::size_t>(bar.i)].p0_W,
-                                                        b.fe.nodes[static_cast<std::size_t>(bar.j)].p0_W);
-            for (int k = 0; k < 6; ++k)
-                if (dofs[static_cast<std::size_t>(k)] >= 0) rhs(dofs[static_cast<std::size_t>(k)], static_cast<Eigen::Index>(i) + 1) -= gvec[k];
+        if (iter == 1) {
+            // Exact Jacobian J_ij = ∂r_i/∂T0_j = ζ·(K⁻¹ h_j) at node i: one multi-right-hand-side solve.
+            Eigen::MatrixXd H = Eigen::MatrixXd::Zero(sys.n, nd);
+            prestress_load(b, sys, T0, 0, &H);
+            const Eigen::MatrixXd W = K.solve(H);
+            Eigen::MatrixXd J(nd, nd);
+            for (Eigen::Index j = 0; j < nd; ++j) J.col(j) = residual(b, sys, W, j);
+            J_lu.compute(J);
         }
-        const Eigen::MatrixXd U = K.solve(rhs);
-        // J T0 = −r on the vertical (ζ) displacement of the contact wire at each dropper.
-        const auto nd = static_cast<Eigen::Index>(ndrop);
-        Eigen::MatrixXd J(nd, nd);
-        Eigen::VectorXd r(nd);
-        for (std::size_t i = 0; i < ndrop; ++i) {
-            const int node = b.fe.bars[static_cast<std::size_t>(b.dropper_bars[i])].i;
-            const Eigen::Vector3d zeta = track.frame(lay.dropper_s[i]).normal();
-            const int a[3] = {sys.free_dof(node, 0), sys.free_dof(node, 1), sys.free_dof(node, 2)};
-            for (Eigen::Index j = 0; j <= nd; ++j) {
-                double v = 0.0;
-                for (int k = 0; k < 3; ++k) if (a[k] >= 0) v += zeta[k] * U(a[k], j);
-                if (j == 0) r[static_cast<Eigen::Index>(i)] = v; else J(static_cast<Eigen::Index>(i), j - 1) = v;
-            }
+        // Newton (chord) iterations on T0 for this geometry: the response is linear in T0, so with
+        // the exact Jacobian one step is exact; later geometries reuse it and need two or three.
+        K.solve(sys.f_const + prestress_load(b, sys, T0, 0, nullptr), u);
+        for (int inner = 0;; ++inner) {
+            const Eigen::VectorXd r = residual(b, sys, u, 0);
+            if (r.lpNorm<Eigen::Infinity>() < 1e-10) break;
+            if (inner >= 20) throw NumericalError("catenary initialisation: the dropper pre-stress iteration does not converge");
+            const Eigen::VectorXd dT = J_lu.solve(-r);
+            if (!dT.allFinite()) throw NumericalError("catenary initialisation: singular dropper system");
+            T0 += dT;
+            Eigen::VectorXd du;
+            K.solve(prestress_load(b, sys, dT, 0, nullptr), du);
+            u += du;
         }
-        const Eigen::VectorXd T0 = J.partialPivLu().solve(-r);
-        if (!T0.allFinite()) throw NumericalError("catenary initialisation: singular dropper system");
-        u = U.col(0) + U.rightCols(nd) * T0;
         for (std::size_t i = 0; i < ndrop; ++i) tension[i] = T0[static_cast<Eigen::Index>(i)];
         // Mesh update of the messenger (step 2).
         double move = 0.0;
