@@ -69,8 +69,11 @@ pantographs:
       - { mass: "7.5 kg", stiffness: "7000 N/m", damping: "45 N*s/m" }  # head, carries the strip
     # [A] tuned (the case's definition): the static uplift for which the mean contact force in
     # the window is 157.3 N ± 0.5 N. Secant iteration on summary.json "mean_N":
-    #   STATIC_FORCE_RUNS
-    static_force: "STATIC_FORCE"
+    #   run 1: 157.30 N -> Fm 153.29 N
+    #   run 2: 161.31 N -> Fm 157.07 N  (|Fm - 157.3| = 0.23 N < 0.5 N: stop)
+    # (a third secant step, 161.56 N -> 157.30 N, lands on the target itself, where the
+    # upper-bound reading of the EN 50367 mean criterion flips on round-off; 161.31 N is kept.)
+    static_force: "161.31 N"
     roof_height: "4.05 m"              # [V] Table 16.4
     strip_length: "1.2 m"              # [A] usual usable length, covers the ±0.2 m stagger
 contact: { model: penalty, stiffness: "200 kN/m" }   # [V] thesis §16.5.1, no contact damping

@@ -1,4 +1,4 @@
-// railcosim command line. Exit codes: 0 success; 1 a validation or assessment failed;
+// railcosim command line. Exit codes: 0 success; 1 `validate` found a quantity out of range;
 // 2 bad input (case file or command line); 3 numerical failure during a run (results kept,
 // marked incomplete); 4 cannot write output; 130/143 interrupted by SIGINT/SIGTERM.
 #include <CLI/CLI.hpp>
@@ -32,8 +32,8 @@ int main(int argc, char** argv) {
                  "(FE catenary, lumped-mass pantographs, penalty contact, EN 50367 / EN 50318 assessment)"};
     cli.set_version_flag("--version", std::string("railcosim ") + RAILCOSIM_VERSION);
     cli.require_subcommand(1);
-    cli.footer("Exit codes: 0 ok, 1 validation/assessment failed, 2 bad input, 3 numerical failure, "
-               "4 cannot write output, 130/143 interrupted.\nRun 'railcosim SUBCOMMAND --help' for examples.");
+    cli.footer("Exit codes: 0 ok, 1 validate: a quantity out of range, 2 bad input, 3 numerical failure, "
+               "4 cannot write output.\nRun 'railcosim SUBCOMMAND --help' for examples.");
 
     std::string case_path, out_dir = "out";
     bool quiet = false, json = false;
@@ -86,6 +86,9 @@ int main(int argc, char** argv) {
     } catch (const std::runtime_error& e) {
         std::fprintf(stderr, "railcosim: error: %s\n", e.what());
         return 4;
+    } catch (const std::exception& e) {  // a bug: say so, never abort silently
+        std::fprintf(stderr, "railcosim: internal error (please report): %s\n", e.what());
+        return 3;
     }
     return 0;
 }

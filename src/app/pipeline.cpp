@@ -134,9 +134,11 @@ std::string statistics_table(const io::Summary& s) {
         out += fmt::format("  loss of contact        {:9.3f} %\n", p.stats.loss_of_contact_percent);
         out += fmt::format("  max uplift at support  {:9.2f} mm  (at {:.1f} m)\n", p.max_uplift_at_support_m * 1e3,
                            p.max_uplift_support_s_m);
-        for (const auto& c : p.en50367.criteria)
-            out += fmt::format("  EN 50367 {:<28} {:>10.3f} {:<12} {}\n", c.quantity, c.value, c.rule,
-                               c.pass ? "pass" : "FAIL");
+        for (const auto& c : p.en50367.criteria) {
+            const bool metres = c.quantity.find("uplift") != std::string::npos;  // shown in mm like its rule
+            out += fmt::format("  EN 50367 {:<34} {:>9.2f} {:<3} {} -> {}\n", c.quantity, metres ? c.value * 1e3 : c.value,
+                               metres ? "mm" : "N", c.rule, c.pass ? "pass" : "FAIL");
+        }
     }
     return out;
 }

@@ -61,7 +61,7 @@ struct SteadyArmConfig {
 
 struct MessengerSupportConfig {
     double vertical_stiffness = 0.0;   // N/m; 0 means pinned (rigid)
-    double vertical_damping = 0.0;     // N·s/m
+    double vertical_damping = 0.0;     // N·s/m (only with a vertical spring; a pinned support has none)
     double mass = 0.0;                 // kg, lumped at the messenger support node (clamp)
 };
 
@@ -125,7 +125,7 @@ struct PantographConfig {
     double static_force = 0.0;                   // N, static uplift on stage 1, required
     double roof_height = 4.0;                    // m, base height above the running surface
     double strip_length = 1.2;                   // m, usable length of the contact strip (thesis Eq. 7.2, l_cs)
-    double offset = 0.0;                         // m, distance behind the first pantograph (train layout)
+    double offset = 0.0;                         // m, this pantograph starts offset metres behind simulation.start_position
     SourceRef source;
 };
 
@@ -148,7 +148,8 @@ struct SimulationConfig {
 
 struct AnalysisConfig {
     // Window either by spans (1-based, inclusive, counted from the first modelled span, not the
-    // entry spans) or by distance along the track. Exactly one form is given.
+    // entry spans) or by distance along the track; at most one form is given, and without a
+    // window the loader takes all modelled spans.
     int first_span = 0, last_span = 0;
     double from = 0.0, to = 0.0;    // m
     double filter_cutoff = 20.0;    // Hz, zero-phase low-pass (EN 50367)

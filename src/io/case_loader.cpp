@@ -2,6 +2,7 @@
 
 #include "core/text.hpp"
 
+#include <fmt/format.h>
 #include <yaml-cpp/depthguard.h>
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
@@ -653,6 +654,12 @@ void read_root(const Ctx& ctx, const YAML::Node& root, Case& c) {
     if (const Field* x = m.find("output")) {
         Map o(ctx, *x, {"sample_interval"});
         opt_non_negative(ctx, o, "sample_interval", dim::time, c.output.sample_interval);
+        // The 20 Hz low-pass runs on the recorded samples: they must resolve the cut-off with margin.
+        const double limit = 1.0 / (4.0 * c.analysis.filter_cutoff);
+        if (const Field* f = o.find("sample_interval"); f && c.output.sample_interval > limit)
+            ctx.fail(f->line(), f->path,
+                     fmt::format("sampling too coarse for the {:g} Hz filter: at most {:g} ms (a quarter of the cut-off period)",
+                                 c.analysis.filter_cutoff, limit * 1e3));
     }
 }
 

@@ -1,5 +1,5 @@
 // summary.json (schema "railcosim.summary/1"): the run's statistics, read by other tools.
-// Keys are fixed by the format (see docs/results-format.md); extra keys may be added, never removed.
+// Keys are fixed by the format (see docs/user-guide.md, "Outputs"); extra keys may be added, never removed.
 #pragma once
 
 #include <string>
