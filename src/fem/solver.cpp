@@ -103,17 +103,21 @@ SparseMatrix effective_matrix(const FeSystem& s, double dt, double beta, double 
 Newmark::Newmark(const FeSystem& sys, double dt, double beta, double gamma)
     : sys_(sys), dt_(dt), beta_(beta), gamma_(gamma), A_(effective_matrix(sys, dt, beta, gamma)) {
     RAILCOSIM_CHECK(dt > 0.0, "time step must be positive");
+    K_lower_ = sys.K.triangularView<Eigen::Lower>();
+    C_lower_ = sys.C.triangularView<Eigen::Lower>();
+    K_lower_.makeCompressed();
+    C_lower_.makeCompressed();
     d_pred_.setZero(sys.n); v_pred_.setZero(sys.n); rhs0_.setZero(sys.n); rhs_.setZero(sys.n);
 }
 
 void Newmark::predict(const FeState& s) {
     d_pred_ = s.d + dt_ * s.v + (0.5 * dt_ * dt_ * (1.0 - 2.0 * beta_)) * s.a;   // Eq. 11.5
     v_pred_ = s.v + (dt_ * (1.0 - gamma_)) * s.a;                                 // Eq. 11.6
-    // K and C are symmetric: Kᵀx = Kx, and the transposed product of a column-major matrix is a
-    // sequence of sparse dot products (a gather), much faster than the scatter of K·x.
+    // K and C are symmetric: only their lower triangles are stored here and multiplied as
+    // self-adjoint matrices, which halves the memory traffic of the step's two products.
     rhs0_.noalias() = sys_.f_const;
-    rhs0_.noalias() -= sys_.K.transpose() * d_pred_;
-    if (sys_.C.nonZeros() > 0) rhs0_.noalias() -= sys_.C.transpose() * v_pred_;
+    rhs0_.noalias() -= K_lower_.selfadjointView<Eigen::Lower>() * d_pred_;
+    if (C_lower_.nonZeros() > 0) rhs0_.noalias() -= C_lower_.selfadjointView<Eigen::Lower>() * v_pred_;
     t_next_ = s.t + dt_;
 }
 

@@ -63,6 +63,7 @@ public:
     void apply_inverse(const Eigen::VectorXd& b, Eigen::VectorXd& x);
     // d, v and t of `trial` from its acceleration (Eq. 11.7–11.8).
     void complete(FeState& trial) const;
+    double next_time() const { return t_next_; }  // end of the step being solved
     double beta_dt2() const { return beta_ * dt_ * dt_; }
     double gamma_dt() const { return gamma_ * dt_; }
     const Eigen::VectorXd& predicted_d() const { return d_pred_; }
@@ -74,6 +75,7 @@ private:
     const FeSystem& sys_;
     double dt_, beta_, gamma_;
     FactorisedSpd A_;
+    SparseMatrix K_lower_, C_lower_;  // lower triangles of the symmetric K and C
     Eigen::VectorXd d_pred_, v_pred_, rhs0_, rhs_;
     double t_next_ = 0.0;
     long solves_ = 0;

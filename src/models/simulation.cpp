@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <cmath>
 #include <fmt/format.h>
 
@@ -199,6 +200,8 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     struct Active { int key; int slot; double coef; };
     std::vector<Active> active;                  // nonlinear force coefficients c_j, kept from step to step
     std::vector<std::pair<int, double>> wanted;  // (key, coefficient) evaluated at the current trial state
+    std::vector<const double*> cols;             // active columns and coefficients, for the final assembly
+    std::vector<double> coefs;
     Eigen::VectorXd a0(n);
     fem::FeState state, cur;
     state.resize(n);
@@ -307,13 +310,32 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         if (!res.stop_reason.empty()) break;
         if (!converged) { ++res.stats.unconverged_steps; it = max_it; }
         res.stats.max_iterations_used = std::max(res.stats.max_iterations_used, it);
-        // Assemble the full state once: a = a0 + Σ z_j c_j; drop forces that are gone.
-        cur.a = a0;
-        for (const Active& c : active)
-            if (c.coef != 0.0) cur.a += c.coef * influence.column(c.slot);
+        // Assemble the full state once, in one pass: a = a0 + Σ z_j c_j, then d and v (Eq. 11.7–11.8),
+        // watching for divergence; then drop the forces that are gone.
         std::erase_if(active, [](const Active& c) { return c.coef == 0.0; });
-        nm.complete(cur);
-        if (!cur.d.allFinite() || cur.d.lpNorm<Eigen::Infinity>() > 10.0) {
+        cols.clear();
+        coefs.clear();
+        for (const Active& c : active) {
+            cols.push_back(influence.column(c.slot).data());
+            coefs.push_back(c.coef);
+        }
+        double d_max = 0.0;
+        {
+            const double *pa0 = a0.data(), *pd = nm.predicted_d().data(), *pv = nm.predicted_v().data();
+            double *ca = cur.a.data(), *cd = cur.d.data(), *cv = cur.v.data();
+            const std::size_t nc = cols.size();
+            for (int i = 0; i < n; ++i) {
+                double acc = pa0[i];
+                for (std::size_t j = 0; j < nc; ++j) acc += coefs[j] * cols[j][i];
+                ca[i] = acc;
+                cd[i] = pd[i] + bdt2 * acc;
+                cv[i] = pv[i] + gdt * acc;
+                d_max = std::max(d_max, std::abs(cd[i]));
+                if (!std::isfinite(cd[i])) d_max = std::numeric_limits<double>::infinity();
+            }
+        }
+        cur.t = nm.next_time();
+        if (!(d_max <= 10.0)) {
             res.stop_reason = fmt::format(
                 "the catenary state diverged at t = {:.4f} s (pantograph at s = {:.2f} m): displacements are not finite "
                 "or exceed 10 m. Try a smaller time step, check the tensions and the contact stiffness",
