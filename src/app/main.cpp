@@ -9,6 +9,7 @@
 #include "app/pipeline.hpp"
 #include "app/validate.hpp"
 #include "core/error.hpp"
+#include "core/interrupt.hpp"
 #include "io/case_loader.hpp"
 
 namespace {
@@ -33,7 +34,7 @@ int main(int argc, char** argv) {
     cli.set_version_flag("--version", std::string("railcosim ") + RAILCOSIM_VERSION);
     cli.require_subcommand(1);
     cli.footer("Exit codes: 0 ok, 1 validate: a quantity out of range, 2 bad input, 3 numerical failure, "
-               "4 cannot write output.\nRun 'railcosim SUBCOMMAND --help' for examples.");
+               "4 cannot write output, 130/143 stopped by SIGINT/SIGTERM (results kept, incomplete).\nRun 'railcosim SUBCOMMAND --help' for examples.");
 
     std::string case_path, out_dir = "out";
     bool quiet = false, json = false;
@@ -57,6 +58,7 @@ int main(int argc, char** argv) {
     validate->add_flag("-q,--quiet", quiet, "no progress output");
     validate->footer("Example: railcosim validate en50318 --json");
 
+    install_stop_signal_handlers();
     try {
         cli.parse(argc, argv);
     } catch (const CLI::ParseError& e) {
@@ -80,6 +82,9 @@ int main(int argc, char** argv) {
     } catch (const InputError& e) {
         std::fprintf(stderr, "railcosim: error: %s\n", e.what());
         return 2;
+    } catch (const Interrupted& e) {
+        std::fprintf(stderr, "railcosim: %s\n", e.what());
+        return 128 + e.signal();  // 130 for SIGINT, 143 for SIGTERM
     } catch (const NumericalError& e) {
         std::fprintf(stderr, "railcosim: numerical failure: %s\n", e.what());
         return 3;

@@ -161,6 +161,7 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, b
     }
     // summary.json last: its presence with "complete": true marks a finished run.
     io::write_summary((std::filesystem::path(out_dir) / "summary.json").string(), s);
+    if (r.interrupted_by) throw Interrupted(r.interrupted_by, r.stop_reason + "; results so far are kept, marked incomplete");
     if (!r.complete) throw NumericalError(r.stop_reason + " (results so far are kept, marked incomplete)");
     return s;
 }

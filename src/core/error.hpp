@@ -41,6 +41,16 @@ public:
     using std::runtime_error::runtime_error;
 };
 
+// The run was stopped by SIGINT or SIGTERM; results so far were kept, marked incomplete.
+class Interrupted : public std::runtime_error {
+public:
+    Interrupted(int signal, const std::string& what) : std::runtime_error(what), signal_(signal) {}
+    int signal() const { return signal_; }
+
+private:
+    int signal_;
+};
+
 [[noreturn]] void invariant_failed(const char* expr, const char* file, int line, const std::string& msg);
 
 }  // namespace railcosim

@@ -1,6 +1,7 @@
 #include "models/simulation.hpp"
 
 #include <algorithm>
+#include <csignal>
 #include <chrono>
 #include <limits>
 #include <cmath>
@@ -8,6 +9,7 @@
 
 #include "contact/pantograph_contact.hpp"
 #include "core/error.hpp"
+#include "core/interrupt.hpp"
 #include "fem/nonlinear.hpp"
 #include "fem/solver.hpp"
 #include "models/influence.hpp"
@@ -253,6 +255,12 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     record(0);
     const long progress_every = std::max(1L, nsteps / 200);
     for (long step = 1; step <= nsteps; ++step) {
+        if (const int sig = stop_signal()) {
+            res.stop_reason = fmt::format("interrupted by {} at t = {:.4f} s (pantograph at s = {:.2f} m)",
+                                          sig == SIGINT ? "SIGINT" : "SIGTERM", state.t, pantos[0].position(state.t));
+            res.interrupted_by = sig;
+            break;
+        }
         nm.predict(state);
         nm.solve_base(cur);  // the linear part: a0, with no nonlinear force
         a0 = cur.a;

@@ -54,6 +54,7 @@ struct RunResult {
     RunStats stats;
     bool complete = false;
     std::string stop_reason;             // empty if complete
+    int interrupted_by = 0;              // signal number if stopped by SIGINT/SIGTERM
 };
 
 // Progress callback: (simulated distance of the first pantograph from its start, total distance).

@@ -96,3 +96,18 @@ TEST(Cli, TwoRunsAreBitIdentical) {
         for (const char* k : {"wall_s", "real_time_factor", "initialisation_s"}) (*j)["performance"].erase(k);
     EXPECT_EQ(ja.dump(), jb.dump());
 }
+
+// SIGTERM mid-run: the run stops at a step boundary, keeps its results marked incomplete and exits 143.
+TEST(Cli, SigtermStopsCleanlyAndMarksResultsIncomplete) {
+    const std::string dir = temp_dir("sigterm");
+    const std::string cmd = "sh -c '" + std::string(RAILCOSIM_BINARY) + " run " +
+                            source("examples/en50318/300kmh.yaml") + " -q -o " + dir +
+                            " 2>/dev/null & pid=$!; sleep 2; kill -TERM $pid; wait $pid'";
+    const int raw = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(raw));
+    EXPECT_EQ(WEXITSTATUS(raw), 143);
+    const auto j = nlohmann::json::parse(slurp(dir + "/summary.json"));
+    EXPECT_FALSE(j["complete"].get<bool>());
+    EXPECT_NE(j["stop_reason"].get<std::string>().find("SIGTERM"), std::string::npos);
+    EXPECT_TRUE(std::filesystem::exists(dir + "/contact_force_reference.csv"));
+}

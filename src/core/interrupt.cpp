@@ -1,0 +1,24 @@
+#include "core/interrupt.hpp"
+
+#include <atomic>
+#include <csignal>
+
+namespace railcosim {
+namespace {
+std::atomic<int> g_stop{0};  // lock-free: safe to write from a signal handler
+static_assert(std::atomic<int>::is_always_lock_free);
+extern "C" void on_stop_signal(int sig) { g_stop.store(sig, std::memory_order_relaxed); }
+}  // namespace
+
+void install_stop_signal_handlers() {
+    struct sigaction sa {};
+    sa.sa_handler = on_stop_signal;
+    sigemptyset(&sa.sa_mask);
+    sa.sa_flags = 0;
+    sigaction(SIGINT, &sa, nullptr);
+    sigaction(SIGTERM, &sa, nullptr);
+}
+
+int stop_signal() { return g_stop.load(std::memory_order_relaxed); }
+
+}  // namespace railcosim
