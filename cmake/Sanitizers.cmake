@@ -40,6 +40,8 @@ add_executable(railcosim_corpus_asan
   ${RAILCOSIM_LOADER_SOURCES} ${RAILCOSIM_ROOT}/tests/sanitized/corpus_main.cpp)
 target_include_directories(railcosim_corpus_asan PRIVATE ${RAILCOSIM_ROOT}/src)
 target_compile_options(railcosim_corpus_asan PRIVATE ${RAILCOSIM_SANITIZER_FLAGS})
+# corpus_main.cpp is also caught by the tests/*/*.cpp glob of the gtest binary; it is empty there.
+target_compile_definitions(railcosim_corpus_asan PRIVATE RAILCOSIM_CORPUS_ASAN_MAIN)
 target_link_options(railcosim_corpus_asan PRIVATE -fsanitize=address,undefined)
 target_link_libraries(railcosim_corpus_asan PRIVATE yaml-cpp fmt::fmt)
 set_target_properties(railcosim_corpus_asan PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)

@@ -159,7 +159,9 @@ struct AnalysisConfig {
 };
 
 struct OutputConfig {
-    double sample_interval = 0.0;   // s; 0 = every time step
+    double sample_interval = 0.0;     // s, pantograph channels; 0 = every time step
+    double catenary_interval = 0.02;  // s, catenary state in results.h5 / VTK (50 Hz)
+    std::string catenary_nodes = "all";  // "all", "contact_wire" or "none"
 };
 
 struct Case {

@@ -652,8 +652,10 @@ void read_root(const Ctx& ctx, const YAML::Node& root, Case& c) {
         c.analysis.last_span = c.catenary.spans;
     }
     if (const Field* x = m.find("output")) {
-        Map o(ctx, *x, {"sample_interval"});
+        Map o(ctx, *x, {"sample_interval", "catenary_interval", "catenary_nodes"});
         opt_non_negative(ctx, o, "sample_interval", dim::time, c.output.sample_interval);
+        opt_positive(ctx, o, "catenary_interval", dim::time, c.output.catenary_interval);
+        if (const Field* f = o.find("catenary_nodes")) c.output.catenary_nodes = choice(ctx, *f, {"all", "contact_wire", "none"});
         // The 20 Hz low-pass runs on the recorded samples: they must resolve the cut-off with margin.
         const double limit = 1.0 / (4.0 * c.analysis.filter_cutoff);
         if (const Field* f = o.find("sample_interval"); f && c.output.sample_interval > limit)
@@ -935,6 +937,8 @@ std::string write_case(const Case& c) {
 
     e << Key << "output" << Value << BeginMap;
     e << Key << "sample_interval" << Value << q(c.output.sample_interval, "s");
+    e << Key << "catenary_interval" << Value << q(c.output.catenary_interval, "s");
+    e << Key << "catenary_nodes" << Value << c.output.catenary_nodes;
     e << EndMap;
     e << EndMap;
     return std::string("# railcosim case (written by railcosim)\n") + e.c_str() + "\n";

@@ -168,7 +168,9 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         for (int i = 0; i < 3; ++i) load[p].force_W[i] = -start_force[p] * f.normal()[i];
         res.pantographs.push_back({});
         res.pantographs[p].name = c.pantographs[p].name;
-        res.pantographs[p].stage_height_m.resize(c.pantographs[p].stages.size());
+        for (auto* series : {&res.pantographs[p].stage_height_m, &res.pantographs[p].stage_velocity_m_s,
+                             &res.pantographs[p].stage_acceleration_m_s2})
+            series->resize(c.pantographs[p].stages.size());
     }
 
     // Static vertical position of each support, for the uplift.
@@ -240,19 +242,73 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     const long record_every = c.output.sample_interval > 0.0
                                   ? std::max(1L, static_cast<long>(std::llround(c.output.sample_interval / dt)))
                                   : 1L;
-    auto record = [&](long step) {
+    // Catenary frames: every catenary_interval, for the selected nodes (core/records.hpp).
+    CatenaryRecord& cr = res.catenary;
+    const long cat_every = std::max(1L, static_cast<long>(std::llround(c.output.catenary_interval / dt)));
+    {
+        std::vector<int> rec_index(cat.fe.nodes.size(), -1);
+        if (c.output.catenary_nodes == "all") {
+            for (std::size_t k = 0; k < cat.fe.nodes.size(); ++k) cr.nodes.push_back(static_cast<int>(k));
+        } else if (c.output.catenary_nodes == "contact_wire") {
+            for (int b : cat.contact_wire_chain) {
+                const fem::Beam& beam = cat.fe.beams[static_cast<std::size_t>(b)];
+                if (cr.nodes.empty()) cr.nodes.push_back(beam.i);
+                cr.nodes.push_back(beam.j);
+            }
+        }
+        for (std::size_t k = 0; k < cr.nodes.size(); ++k) {
+            rec_index[static_cast<std::size_t>(cr.nodes[k])] = static_cast<int>(k);
+            const Eigen::Vector3d& p0 = cat.fe.nodes[static_cast<std::size_t>(cr.nodes[k])].p0_W;
+            cr.node_position_W.push_back({p0.x(), p0.y(), p0.z()});
+        }
+        if (!cr.nodes.empty()) {
+            auto line = [&](int i, int j, int kind) {
+                const int a = rec_index[static_cast<std::size_t>(i)], b = rec_index[static_cast<std::size_t>(j)];
+                if (a >= 0 || b >= 0) { cr.lines.push_back({a, b}); cr.line_kind.push_back(kind); }
+            };
+            // Damping groups name the parts (models/catenary.cpp): 1 contact wire, 2 messenger, 3 droppers, 4 arms.
+            for (const fem::Beam& b : cat.fe.beams) line(b.i, b.j, b.damping_group == 1 ? 0 : 1);
+            for (const fem::Bar& b : cat.fe.bars) line(b.i, b.j, b.tension_only ? 2 : 3);
+        }
+    }
+    auto record_catenary = [&](const fem::FeState& st) {
+        if (cr.nodes.empty()) return;
+        cr.time_s.push_back(st.t);
+        for (int node : cr.nodes)
+            for (const Eigen::VectorXd* x : {&st.d, &st.v, &st.a}) {
+                const Eigen::Vector3d u = fem::node_translation(sys, *x, node);
+                std::vector<double>& out = x == &st.d ? cr.displacement_m : x == &st.v ? cr.velocity_m_s : cr.acceleration_m_s2;
+                out.insert(out.end(), {u.x(), u.y(), u.z()});
+            }
+        for (std::size_t b = 0; b < slack.size(); ++b) cr.dropper_force_N.push_back(slack.force(b, st.d));
+        for (std::size_t k = 0; k < cat.cw_support_nodes.size(); ++k)
+            cr.support_uplift_m.push_back(
+                support_normal[k].dot(fem::node_translation(sys, st.d, cat.cw_support_nodes[k])) - support_static[k]);
+    };
+    auto record = [&](long step, const fem::FeState& st) {
+        if (step % cat_every == 0) record_catenary(st);
         if (step % record_every != 0) return;
         for (std::size_t p = 0; p < np; ++p) {
             PantographRecord& rec = res.pantographs[p];
+            const contact::ContactResult& cres = contact_res[p];
             rec.time_s.push_back(ps[p].t);
             rec.position_m.push_back(pantos[p].position(ps[p].t));
-            rec.force_N.push_back(step == 0 ? start_force[p] : contact_res[p].force_N);
-            rec.lateral_on_strip_m.push_back(step == 0 ? 0.0 : contact_res[p].lambda_m - 0.5 * pantos[p].strip_length());
+            rec.force_N.push_back(cres.force_N);
+            rec.lateral_on_strip_m.push_back(cres.lambda_m - 0.5 * pantos[p].strip_length());
+            rec.contact_point_W.push_back({cres.p_wire_W.x(), cres.p_wire_W.y(), cres.p_wire_W.z()});
             rec.head_height_m.push_back(pantos[p].roof_height() + ps[p].z[ps[p].z.size() - 1]);
-            for (Eigen::Index i = 0; i < ps[p].z.size(); ++i) rec.stage_height_m[static_cast<std::size_t>(i)].push_back(ps[p].z[i]);
+            for (Eigen::Index i = 0; i < ps[p].z.size(); ++i) {
+                const auto ui = static_cast<std::size_t>(i);
+                rec.stage_height_m[ui].push_back(ps[p].z[i]);
+                rec.stage_velocity_m_s[ui].push_back(ps[p].zd[i]);
+                rec.stage_acceleration_m_s2[ui].push_back(ps[p].zdd[i]);
+            }
         }
     };
-    record(0);
+    // Contact at the static start, for the first record.
+    for (std::size_t p = 0; p < np; ++p)
+        contact_res[p] = wire.evaluate(state.d, state.v, to_strip(pantos[p].strip(ps[p])), memory[p]);
+    record(0, state);
     const long progress_every = std::max(1L, nsteps / 200);
     for (long step = 1; step <= nsteps; ++step) {
         if (const int sig = stop_signal()) {
@@ -363,7 +419,7 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
                 res.supports[k].max_uplift_time_s = state.t;
             }
         }
-        record(step);
+        record(step, state);
         ++res.stats.steps;
         if (progress && (step % progress_every == 0 || step == nsteps)) progress(V * state.t, distance);
     }

@@ -21,21 +21,14 @@
 #include <vector>
 
 #include "core/case.hpp"
+#include "core/records.hpp"
 #include "models/catenary.hpp"
 
 namespace railcosim::models {
 
-struct PantographRecord {
-    std::string name;
-    std::vector<double> time_s, position_m, force_N, lateral_on_strip_m, head_height_m;
-    std::vector<std::vector<double>> stage_height_m;  // [stage][sample], above the base
-};
-
-struct SupportRecord {
-    double s_m = 0.0;
-    double max_uplift_m = 0.0;       // largest upward ζ displacement from the static position
-    double max_uplift_time_s = 0.0;
-};
+using railcosim::CatenaryRecord;
+using railcosim::PantographRecord;
+using railcosim::SupportRecord;
 
 struct RunStats {
     long steps = 0;
@@ -51,6 +44,7 @@ struct RunStats {
 struct RunResult {
     std::vector<PantographRecord> pantographs;
     std::vector<SupportRecord> supports;  // all contact-wire supports of the model
+    CatenaryRecord catenary;             // decimated catenary state (empty if output.catenary_nodes = none)
     RunStats stats;
     bool complete = false;
     std::string stop_reason;             // empty if complete

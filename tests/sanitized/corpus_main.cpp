@@ -9,6 +9,10 @@
 //   * with random bytes flipped (std::mt19937, seed fixed per file name: deterministic),
 // and each of those must give a Case or an InputError. Anything else (another exception, a
 // sanitizer report) fails; the exit status is non-zero and the offending file is named.
+//
+// The top-level CMakeLists.txt globs tests/*/*.cpp into the gtest binary, which has its own main():
+// this file is only compiled in when RAILCOSIM_CORPUS_ASAN_MAIN is defined (railcosim_corpus_asan).
+#ifdef RAILCOSIM_CORPUS_ASAN_MAIN
 #include <algorithm>
 #include <cstdint>
 #include <cstdio>
@@ -160,3 +164,5 @@ int main(int argc, char** argv) {
                 malformed.size(), valid.size(), t.variants, t.accepted, t.refused, t.failures);
     return t.failures == 0 ? 0 : 1;
 }
+
+#endif  // RAILCOSIM_CORPUS_ASAN_MAIN

@@ -1,0 +1,44 @@
+// Time series recorded by a run: plain data shared by the models that fill them and the writers in
+// io (results.h5, CSV, VTK) that store them. SI units; positions along the track in metres from the
+// first support of the first modelled span; vertical quantities along the track normal ζ.
+#pragma once
+
+#include <array>
+#include <string>
+#include <vector>
+
+namespace railcosim {
+
+struct PantographRecord {
+    std::string name;
+    // One sample per recorded time step (output.sample_interval).
+    std::vector<double> time_s, position_m, force_N;
+    std::vector<double> lateral_on_strip_m;  // contact point on the strip, from its centre (+ to the left)
+    std::vector<double> head_height_m;       // strip surface above the running surface
+    std::vector<std::array<double, 3>> contact_point_W;  // on the contact wire centreline, world, m
+    // Kinematics of every stage (stage 0 = lowest), heights above the base along ζ.
+    std::vector<std::vector<double>> stage_height_m, stage_velocity_m_s, stage_acceleration_m_s2;  // [stage][sample]
+};
+
+struct SupportRecord {
+    double s_m = 0.0;
+    double max_uplift_m = 0.0;       // largest upward ζ displacement from the static position
+    double max_uplift_time_s = 0.0;
+};
+
+// The catenary's state at a decimated rate (output.catenary_interval), for a selected node set.
+struct CatenaryRecord {
+    std::vector<int> nodes;                 // FE node indices recorded
+    std::vector<std::array<double, 3>> node_position_W;  // their mesh (undeformed) positions
+    std::vector<double> time_s;             // frame times
+    // [frame][node][xyz], flattened: index (f * nodes.size() + k) * 3 + i; displacement from the mesh.
+    std::vector<double> displacement_m, velocity_m_s, acceleration_m_s2;
+    std::vector<double> dropper_force_N;    // [frame][dropper], flattened
+    std::vector<double> support_uplift_m;   // [frame][support], ζ displacement from the static state
+    // Line connectivity of the whole model for drawing (pairs of indices into `nodes`, or −1 when
+    // an end is not recorded), and what each line is.
+    std::vector<std::array<int, 2>> lines;
+    std::vector<int> line_kind;             // 0 contact wire, 1 messenger, 2 dropper, 3 steady arm
+};
+
+}  // namespace railcosim
