@@ -73,6 +73,7 @@ if(RAILCOSIM_TESTS)
   find_package(GTest REQUIRED)
   include(GoogleTest)
   file(GLOB test_srcs CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/tests/*/*.cpp)
+  list(FILTER test_srcs EXCLUDE REGEX "/tests/sanitized/")  # own executables (cmake/Sanitizers.cmake)
   add_executable(railcosim_tests ${test_srcs})
   target_link_libraries(railcosim_tests PRIVATE railcosim_app GTest::gtest_main)
   target_compile_definitions(railcosim_tests PRIVATE
@@ -88,4 +89,10 @@ if(RAILCOSIM_BENCH)
     target_link_libraries(railcosim_bench PRIVATE railcosim_app benchmark::benchmark)
     target_compile_definitions(railcosim_bench PRIVATE RAILCOSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endif()
+endif()
+
+# The malformed-case corpus under ASan/UBSan, and a libFuzzer target for the case loader with a
+# short fuzzing run (built with clang when available: option RAILCOSIM_FUZZ).
+if(RAILCOSIM_TESTS)
+  include(${CMAKE_SOURCE_DIR}/cmake/Sanitizers.cmake)
 endif()

@@ -11,9 +11,16 @@ namespace railcosim::contact {
 double contact_force(const ContactLaw& law, double delta, double delta_rate, double approach_speed) {
     if (delta <= 0.0) return 0.0;
     if (law.kind == ContactLaw::Kind::Penalty) return law.stiffness * delta;             // Eq. 7.9
+    if (std::isinf(approach_speed)) return law.stiffness * std::pow(delta, law.exponent);  // no impact: elastic
     const double v0 = std::max(std::abs(approach_speed), 1e-3);
     const double factor = 1.0 + 0.75 * (1.0 - law.restitution * law.restitution) * delta_rate / v0;  // Eq. 11.11
     return law.stiffness * std::pow(delta, law.exponent) * std::max(factor, 0.0);
+}
+
+double contact_force_slope(const ContactLaw& law, double delta) {
+    if (delta <= 0.0) return 0.0;
+    if (law.kind == ContactLaw::Kind::Penalty) return law.stiffness;
+    return law.stiffness * law.exponent * std::pow(delta, law.exponent - 1.0);
 }
 
 WireContact::WireContact(const fem::FeModel& model, const fem::FeSystem& sys, std::vector<int> beam_chain,
@@ -66,8 +73,9 @@ bool WireContact::intersect(const Element& e, const Eigen::VectorXd& d, const St
     xi = n.dot(r.cross(w)) / denom;
     const double mu = n.dot(r.cross(u)) / denom;
     lambda = mu * (s.p_b_W - s.p_a_W).norm();
-    // A hair of tolerance so that a strip exactly over a node (or the wire's last node) is found.
-    constexpr double eps = 1e-9;
+    // 1 mm of tolerance along the wire, so that a strip exactly over a node, or over a wire end
+    // that the static load has pulled back by a fraction of a millimetre, is found (xi is clamped).
+    const double eps = 1e-3 / e.L;
     if (xi < -eps || xi > 1.0 + eps || mu < 0.0 || mu > 1.0) return false;
     xi = std::clamp(xi, 0.0, 1.0);
     return true;

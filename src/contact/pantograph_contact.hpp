@@ -15,7 +15,8 @@
 //   hertz:   f_n = K δⁿ [1 + 3(1−e²)/4 · δ̇/δ̇⁽⁻⁾] (Eq. 11.11, Lankarani–Nikravesh), δ̇⁽⁻⁾ the
 //            approach speed when the contact began. The speed is floored at 1 mm/s so that a
 //            contact that starts at rest does not divide by zero; the damping term is clamped
-//            so the force never becomes negative (a penalty contact cannot pull).
+//            so the force never becomes negative (a penalty contact cannot pull). A contact present
+//            from the static start had no impact and stays elastic until lost and regained.
 #pragma once
 
 #include <Eigen/Dense>
@@ -95,6 +96,9 @@ private:
     ContactLaw law_;
 };
 
+// approach_speed = +∞ marks a contact without impact (it existed from the static start): elastic.
 double contact_force(const ContactLaw& law, double penetration_m, double penetration_rate, double approach_speed);
+// d f_n / d δ of the elastic part, for Newton iterations.
+double contact_force_slope(const ContactLaw& law, double penetration_m);
 
 }  // namespace railcosim::contact

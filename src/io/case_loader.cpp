@@ -486,7 +486,8 @@ PantographConfig read_pantograph(const Ctx& ctx, const Field& f, std::size_t ind
         Map sm(ctx, s, {"mass", "stiffness", "damping"});
         PantographStageConfig st;
         st.mass = positive(ctx, sm.require("mass"), dim::mass);
-        st.stiffness = non_negative(ctx, sm.require("stiffness"), dim::stiffness);
+        // > 0: a stage without a spring has no static equilibrium position (singular stiffness).
+        st.stiffness = positive(ctx, sm.require("stiffness"), dim::stiffness);
         opt_non_negative(ctx, sm, "damping", dim::damping, st.damping);
         p.stages.push_back(st);
     }

@@ -265,16 +265,29 @@ void add_supports(const CatenaryConfig& c, Built& b, const std::vector<Eigen::Ve
         }
         if (end) {
             // Absorbing termination: the wire continues beyond the model as a semi-infinite taut string,
-            // whose transverse impedance is a dashpot c = sqrt(T ρ); the end is held along the track.
-            // Constraints act on world DOFs: when the track is not along world x, both horizontal
-            // directions are held (the lateral dashpot is then inactive; the vertical one stays).
-            const bool along_x = std::abs(t.x()) > 1.0 - 1e-12;
+            // whose transverse impedance is a dashpot c = sqrt(T ρ) (world y and z: transverse for a
+            // track along x; on other headings the y dashpot also damps a little along the track).
             for (auto [node, wire] : {std::pair{cw, &c.contact_wire}, std::pair{mw, &c.messenger_wire}}) {
-                fe.constraints.push_back({node, {true, !along_x, false, false, false, false}});
                 fem::SpringDamper dash;
                 dash.i = node;
                 dash.damping[1] = dash.damping[2] = std::sqrt(wire->tension * wire->mass_per_length);
                 fe.springs.push_back(dash);
+            }
+            // The contact wire's tension is anchored along the track by a bar pre-stressed with it,
+            // axially as stiff as one span of wire and without geometric stiffness, so it holds the
+            // end along the track only (the messenger end is held by its support's pins).
+            const double T_end = along.norm();
+            if (T_end > 0.0) {
+                const Eigen::Vector3d e_out = along / T_end;
+                const int anchor = fe.add_node(fe.nodes[static_cast<std::size_t>(cw)].p0_W + e_out);
+                fe.constraints.push_back(fem::Constraint::pinned(anchor));
+                fem::Bar tie;
+                tie.i = cw;
+                tie.j = anchor;
+                tie.k_axial_N_per_m = c.contact_wire.axial_stiffness / c.span_length;
+                tie.tension_N = T_end;
+                tie.geometric_stiffness = false;
+                fe.bars.push_back(tie);
             }
         }
     }

@@ -75,7 +75,7 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     const double dt = c.simulation.time_step > 0.0 ? c.simulation.time_step : default_time_step(c);
     const double V = c.simulation.speed;
     const double start = c.simulation.start_position;  // default 0: the first support of the first modelled span
-    const double end = c.simulation.end_position > 0.0 ? c.simulation.end_position : cat.last_span_end_s;
+    const double end = c.simulation.end_position != 0.0 ? c.simulation.end_position : cat.last_span_end_s;
     const fem::FeSystem sys = fem::assemble(cat.fe);
     const fem::SlackBars slack(cat.fe, sys);
     const contact::ContactLaw law = contact_law(c.contact);
@@ -122,9 +122,15 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
             st.n_W = f.normal();
             return st;
         };
-        // Static contact force and head height of pantograph p on the wire at d0: the head at
-        // h_eq + c_p (F_static − F) (pantograph compliance c_p) meets the wire with penetration δ(F).
-        auto place = [&](std::size_t p) {
+        // Coupled static start. Unknowns: the contact forces F_p. The head of pantograph p stands at
+        // h_eq + c_p (F_static − F_p) (c_p its static compliance); the wire, under Σ F_q at the contact
+        // points, has its lower surface at w_p(F) (a static solve, slack droppers included);
+        // F_p = law(h_p − w_p). Safeguarded quasi-Newton on φ_p = F_p − law(δ_p), with the wire's
+        // linear compliance G_pp = b_pᵀ K⁻¹ b_p at the contact point in the Jacobian; converged to
+        // 1e-9 of the static force or an error.
+        std::vector<Eigen::VectorXd> unit(np);  // b_p = N(ξ)ᵀ n: the nodal load of a unit contact force
+        std::vector<double> G(np), F(np);
+        for (std::size_t p = 0; p < np; ++p) {
             const contact::StripState probe = strip_at(p, 0.0);
             const contact::ContactResult r = wire.evaluate(d0, zero, probe, memory[p]);
             if (!r.element_found)
@@ -132,30 +138,57 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
                                  fmt::format("pantographs[{}]", p),
                                  "the contact wire is not above the contact strip at the start position "
                                  "(strip too short for the stagger?)");
-            const double wire_bottom = probe.n_W.dot(r.p_wire_W - probe.p_a_W) - cat.contact_wire_radius;
-            const double fs = c.pantographs[p].static_force, cp = pantos[p].head_compliance();
-            const double h_eq = pantos[p].equilibrium_head_height();
-            auto gap = [&](double F) { return h_eq + cp * (fs - F) - wire_bottom - static_penetration(law, F); };
-            double lo = 0.0, hi = 10.0 * fs + 1.0;  // gap decreases with F: bisection
-            if (gap(lo) <= 0.0) { start_force[p] = 0.0; head_height[p] = h_eq + cp * fs; return; }
-            for (int i = 0; i < 200 && hi - lo > 1e-12 * fs; ++i) (gap(0.5 * (lo + hi)) > 0.0 ? lo : hi) = 0.5 * (lo + hi);
-            start_force[p] = 0.5 * (lo + hi);
-            head_height[p] = h_eq + cp * (fs - start_force[p]);
-        };
-        // Fixed point on the wire's static deflection under the static contact forces (3 passes: the
-        // deflection moves the contact point by far less than a millimetre after the first).
-        Eigen::VectorXd f_contact(sys.n);
-        for (int pass = 0; pass < 3; ++pass) {
-            f_contact.setZero();
-            for (std::size_t p = 0; p < np; ++p) {
-                place(p);
-                const contact::ContactResult r = wire.evaluate(d0, zero, strip_at(p, head_height[p]), memory[p]);
-                scatter_add(r, f_contact);
-                contact::WireContact::commit(r, memory[p]);
-            }
-            d0 = fem::solve_static(cat.fe, sys, K, f_contact).d;
+            // A strip 1 mm into the wire gives a positive force whose nodal loads, per newton, are b_p.
+            const double bottom = probe.n_W.dot(r.p_wire_W - probe.p_a_W) - cat.contact_wire_radius;
+            const contact::ContactResult rp = wire.evaluate(d0, zero, strip_at(p, bottom + 1e-3), memory[p]);
+            unit[p] = Eigen::VectorXd::Zero(sys.n);
+            scatter_add(rp, unit[p]);
+            unit[p] /= rp.force_N;
+            Eigen::VectorXd z;
+            K.solve(unit[p], z);
+            G[p] = unit[p].dot(z);
+            F[p] = c.pantographs[p].static_force;
         }
-        for (std::size_t p = 0; p < np; ++p) place(p);  // on the final static shape
+        auto wire_bottom = [&](std::size_t p) {
+            const contact::StripState probe = strip_at(p, 0.0);
+            const contact::ContactResult r = wire.evaluate(d0, zero, probe, memory[p]);
+            return probe.n_W.dot(r.p_wire_W - probe.p_a_W) - cat.contact_wire_radius;
+        };
+        Eigen::VectorXd f_contact(sys.n);
+        std::vector<double> lo(np, 0.0), hi(np);
+        for (std::size_t p = 0; p < np; ++p) hi[p] = 100.0 * c.pantographs[p].static_force;
+        for (int it = 0;; ++it) {
+            f_contact.setZero();
+            for (std::size_t p = 0; p < np; ++p) f_contact += F[p] * unit[p];
+            d0 = fem::solve_static(cat.fe, sys, K, f_contact).d;
+            double worst = 0.0;
+            for (std::size_t p = 0; p < np; ++p) {
+                const double fs = c.pantographs[p].static_force, cp = pantos[p].head_compliance();
+                const double delta = pantos[p].equilibrium_head_height() + cp * (fs - F[p]) - wire_bottom(p);
+                const double phi = F[p] - contact::contact_force(law, delta, 0.0, 0.0);
+                const double slope = delta > 0.0 ? contact::contact_force_slope(law, delta) : 0.0;
+                worst = std::max(worst, std::abs(phi) / fs);
+                // φ increases with F (more force: higher wire, lower head, less penetration), so keep
+                // a bracket and fall back to bisection where Newton leaves it (the kink at δ = 0).
+                (phi < 0.0 ? lo[p] : hi[p]) = F[p];
+                const double newton = F[p] - phi / (1.0 + slope * (cp + G[p]));
+                F[p] = newton > lo[p] && newton < hi[p] ? newton : 0.5 * (lo[p] + hi[p]);
+            }
+            if (worst < 1e-9) break;
+            if (it >= 200)
+                throw NumericalError(fmt::format("static start: the pantograph–catenary equilibrium did not converge "
+                                                 "(residual {:.3g} of the static force)", worst));
+        }
+        for (std::size_t p = 0; p < np; ++p) {
+            start_force[p] = F[p];
+            head_height[p] = pantos[p].equilibrium_head_height() +
+                             pantos[p].head_compliance() * (c.pantographs[p].static_force - F[p]);
+            const contact::ContactResult r = wire.evaluate(d0, zero, strip_at(p, head_height[p]), memory[p]);
+            contact::WireContact::commit(r, memory[p]);
+            // A contact that exists from the static start has no impact speed: no hysteresis damping
+            // (Eq. 11.11) until it is lost and regained.
+            memory[p].approach_speed = std::numeric_limits<double>::infinity();
+        }
     }
 
     std::vector<PantographState> ps(np), ps_trial(np);

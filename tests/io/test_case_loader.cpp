@@ -175,7 +175,7 @@ catenary:
   messenger_wire: { mass_per_length: 0.6 kg/m, tension: 12 kN, bending_stiffness: 50 N*m^2, axial_stiffness: 8 MN, area: 70 mm^2 }
   droppers: { positions: [10 m, 25 m, 40 m], stiffness: 100 kN/m }
 pantographs:
-  - stages: [ { mass: 8 kg, stiffness: 0 N/m } ]
+  - stages: [ { mass: 8 kg, stiffness: 60 N/m } ]
     static_force: 90 N
 contact: { stiffness: 50 kN/m }
 simulation: { speed: 200 km/h }

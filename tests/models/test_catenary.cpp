@@ -86,8 +86,9 @@ TEST(Catenary, En50318CountsAndLayout) {
     const int n = c.catenary.mesh.elements_between_droppers;
     EXPECT_EQ(m.counts.beams, 2 * 10 * 10 * n);
     EXPECT_EQ(m.contact_wire_chain.size(), static_cast<std::size_t>(100 * n));
-    // Bars: 90 droppers + one steady arm per support (absorbing ends: all 11 supports have arms).
-    EXPECT_EQ(m.counts.bars, 90 + 11);
+    // Bars: 90 droppers + one steady arm per support (absorbing ends: all 11 supports have arms)
+    // + the two ties anchoring the contact wire's tension at its ends.
+    EXPECT_EQ(m.counts.bars, 90 + 11 + 2);
     // Contact-wire chain: consecutive beams share nodes and run along the track (+x).
     for (std::size_t k = 0; k + 1 < m.contact_wire_chain.size(); ++k) {
         const fem::Beam& a = m.fe.beams[static_cast<std::size_t>(m.contact_wire_chain[k])];
@@ -170,10 +171,10 @@ TEST(Catenary, PinnedAndAbsorbingTerminationsBothBuild) {
         const Static st = solve_static(m);
         EXPECT_LT(max_height_error(m, st, m.cw_dropper_nodes, 5.3), 1e-4) << t;
         EXPECT_LT(max_height_error(m, st, m.cw_support_nodes, 5.3), 1e-4) << t;
-        // Pinned: the end supports are pins, not steady arms (5 supports, 3 arms); absorbing: 5 arms
-        // and a dashpot sqrt(Tρ) per wire end.
+        // Pinned: the end supports are pins, not steady arms (5 supports, 3 arms); absorbing: 5 arms,
+        // 2 ties anchoring the contact wire's tension, and a dashpot sqrt(Tρ) per wire end.
         const bool pinned = std::string(t) == "pinned";
-        EXPECT_EQ(m.counts.bars, 36 + (pinned ? 3 : 5)) << t;
+        EXPECT_EQ(m.counts.bars, 36 + (pinned ? 3 : 5 + 2)) << t;
         int dashpots = 0;
         for (const fem::SpringDamper& s : m.fe.springs)
             if (s.damping[2] > 0.0 && s.stiffness[2] == 0.0) {
