@@ -58,8 +58,15 @@ FactorisedSpd::FactorisedSpd(const SparseMatrix& A) : impl_(std::make_unique<Imp
     S.sorted = 1;
     S.packed = 1;
     impl_->L = cholmod_analyze(&S, &impl_->c);
-    const bool ok = impl_->L && cholmod_factorize(&S, impl_->L, &impl_->c) && impl_->c.status == CHOLMOD_OK &&
-                    impl_->L->minor == impl_->L->n;
+    bool ok = impl_->L && cholmod_factorize(&S, impl_->L, &impl_->c) && impl_->c.status == CHOLMOD_OK &&
+              impl_->L->minor == impl_->L->n;
+    // LDLᵀ factorises symmetric indefinite matrices too: positive definite means every pivot of D
+    // (stored first in each column of the simplicial factor) is positive.
+    if (ok && !impl_->L->is_ll && !impl_->L->is_super) {
+        const auto* Lp = static_cast<const int*>(impl_->L->p);
+        const auto* Lx = static_cast<const double*>(impl_->L->x);
+        for (std::size_t j = 0; j < impl_->L->n && ok; ++j) ok = Lx[Lp[j]] > 0.0;
+    }
     if (!ok)
         throw NumericalError(fmt::format(
             "the system matrix ({} DOFs) could not be factorised: it is not positive definite. "

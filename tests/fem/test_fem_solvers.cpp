@@ -7,6 +7,8 @@
 
 #include <gtest/gtest.h>
 
+#include "core/error.hpp"
+
 #include <cmath>
 #include <numbers>
 #include <vector>
@@ -372,4 +374,21 @@ TEST(FemSolversSlackBar, StiffSlackBarOnSoftSupportConverges) {
     StaticResult res;
     ASSERT_NO_THROW(res = solve_static(m.model, sys, K, f));
     EXPECT_NEAR(uz_of(sys, res.d, m.b), -P / ks, 1e-9);
+}
+
+// The factorisation refuses symmetric matrices that are not positive definite (LDLᵀ would accept
+// them with negative pivots): a singular and an indefinite 2×2.
+TEST(FemSolversFactorisation, RefusesIndefiniteAndSingularMatrices) {
+    auto make = [](double a, double b, double c) {
+        railcosim::fem::SparseMatrix A(2, 2);
+        A.insert(0, 0) = a;
+        A.insert(1, 0) = b;
+        A.insert(0, 1) = b;
+        A.insert(1, 1) = c;
+        A.makeCompressed();
+        return A;
+    };
+    EXPECT_NO_THROW(railcosim::fem::FactorisedSpd(make(2.0, 0.5, 1.0)));
+    EXPECT_THROW(railcosim::fem::FactorisedSpd(make(2.0, 0.5, -1.0)), railcosim::NumericalError);
+    EXPECT_THROW(railcosim::fem::FactorisedSpd(make(2.0, 0.5, 0.125)), railcosim::NumericalError);  // det = 0
 }
