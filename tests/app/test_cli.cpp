@@ -97,17 +97,25 @@ TEST(Cli, TwoRunsAreBitIdentical) {
     EXPECT_EQ(ja.dump(), jb.dump());
 }
 
-// SIGTERM mid-run: the run stops at a step boundary, keeps its results marked incomplete and exits 143.
-TEST(Cli, SigtermStopsCleanlyAndMarksResultsIncomplete) {
-    const std::string dir = temp_dir("sigterm");
+// SIGINT / SIGTERM mid-run: the run stops at a step boundary, keeps its results marked incomplete,
+// leaves no half-written (temporary) file and exits 130 / 143.
+namespace {
+void interrupt_run(const char* signal, int expected_status) {
+    const std::string dir = temp_dir(std::string("sig") + signal);
     const std::string cmd = "sh -c '" + std::string(RAILCOSIM_BINARY) + " run " +
                             source("examples/en50318/300kmh.yaml") + " -q -o " + dir +
-                            " 2>/dev/null & pid=$!; sleep 2; kill -TERM $pid; wait $pid'";
+                            " 2>/dev/null & pid=$!; sleep 2; kill -" + signal + " $pid; wait $pid'";
     const int raw = std::system(cmd.c_str());
-    ASSERT_TRUE(WIFEXITED(raw));
-    EXPECT_EQ(WEXITSTATUS(raw), 143);
+    ASSERT_TRUE(WIFEXITED(raw)) << signal;
+    EXPECT_EQ(WEXITSTATUS(raw), expected_status) << signal;
     const auto j = nlohmann::json::parse(slurp(dir + "/summary.json"));
-    EXPECT_FALSE(j["complete"].get<bool>());
-    EXPECT_NE(j["stop_reason"].get<std::string>().find("SIGTERM"), std::string::npos);
-    EXPECT_TRUE(std::filesystem::exists(dir + "/contact_force_reference.csv"));
+    EXPECT_FALSE(j["complete"].get<bool>()) << signal;
+    EXPECT_NE(j["stop_reason"].get<std::string>().find(std::string("SIG") + signal), std::string::npos);
+    EXPECT_TRUE(std::filesystem::exists(dir + "/contact_force_reference.csv")) << signal;
+    for (const auto& e : std::filesystem::directory_iterator(dir))
+        EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
+}  // namespace
+
+TEST(Cli, SigintStopsCleanlyAndMarksResultsIncomplete) { interrupt_run("INT", 130); }
+TEST(Cli, SigtermStopsCleanlyAndMarksResultsIncomplete) { interrupt_run("TERM", 143); }
