@@ -5,6 +5,7 @@
 namespace railcosim::models {
 namespace {
 constexpr double kBeta = 0.25, kGamma = 0.5;  // Newmark trapezoidal rule, as the catenary
+constexpr int kMaxStages = 10;                // the case loader's limit
 }
 
 LumpedPantograph::LumpedPantograph(const PantographConfig& cfg, const geometry::TrackGeometry& track,
@@ -72,11 +73,14 @@ void LumpedPantograph::step(const PantographState& s, const cosim::ContactLoad& 
     const Eigen::Vector3d force(load.force_W[0], load.force_W[1], load.force_W[2]);
     const double contact_N = -force.dot(f.normal());  // the wire pushes the strip down
     const auto n = z0_.size();
-    const Eigen::VectorXd d_pred = s.z + dt_ * s.zd + (0.5 * dt_ * dt_ * (1.0 - 2.0 * kBeta)) * s.zdd;
-    const Eigen::VectorXd v_pred = s.zd + (dt_ * (1.0 - kGamma)) * s.zdd;
-    Eigen::VectorXd rhs = -C_ * v_pred - K_ * (d_pred - z0_);
+    // Stack vectors (at most kMaxStages): no allocation in the time loop.
+    using Small = Eigen::Matrix<double, Eigen::Dynamic, 1, 0, kMaxStages, 1>;
+    RAILCOSIM_CHECK(z0_.size() <= kMaxStages, "too many pantograph stages");
+    const Small d_pred = s.z + dt_ * s.zd + (0.5 * dt_ * dt_ * (1.0 - 2.0 * kBeta)) * s.zdd;
+    const Small v_pred = s.zd + (dt_ * (1.0 - kGamma)) * s.zdd;
+    Small rhs = -C_ * v_pred - K_ * (d_pred - z0_);
     rhs[n - 1] += f_static_ - contact_N;
-    out.zdd = A_inv_ * rhs;
+    out.zdd.noalias() = A_inv_ * rhs;
     out.z = d_pred + (kBeta * dt_ * dt_) * out.zdd;
     out.zd = v_pred + (kGamma * dt_) * out.zdd;
     out.t = s.t + dt_;
