@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <unistd.h>
 
+#include "app/export.hpp"
 #include "app/pipeline.hpp"
 #include "app/validate.hpp"
 #include "core/error.hpp"
@@ -43,7 +44,7 @@ int main(int argc, char** argv) {
     check->add_option("case", case_path, "case file (YAML)")->required();
     check->footer("Example: railcosim check examples/en50318/300kmh.yaml");
 
-    auto* run = cli.add_subcommand("run", "Run a case; write DIR/summary.json and DIR/contact_force_<name>.csv");
+    auto* run = cli.add_subcommand("run", "Run a case; write DIR/summary.json, DIR/results.h5 and DIR/contact_force_<name>.csv");
     run->add_option("case", case_path, "case file (YAML)")->required();
     run->add_option("-o,--output", out_dir, "output directory")->capture_default_str();
     run->add_flag("-q,--quiet", quiet, "no progress output");
@@ -57,6 +58,17 @@ int main(int argc, char** argv) {
     validate->add_option("-o,--output", out_dir, "output directory for the runs")->capture_default_str();
     validate->add_flag("-q,--quiet", quiet, "no progress output");
     validate->footer("Example: railcosim validate en50318 --json");
+
+    auto* exp = cli.add_subcommand("export", "Write selected channels of DIR/results.h5 to CSV");
+    std::string export_dir, channels, export_out;
+    exp->add_option("dir", export_dir, "output directory of a run (holds results.h5)")->required();
+    exp->add_option("--channels", channels,
+                    "comma-separated dataset paths of results.h5 (1-D datasets, or <2-D dataset>/<column>)")
+        ->required();
+    exp->add_option("-o,--output", export_out, "CSV file to write (default: standard output)");
+    exp->footer("Example: railcosim export out/en50318-300 --channels "
+                "pantographs/reference/time,pantographs/reference/force_filtered -o force.csv\n"
+                "Channels and units: docs/results-format.md; a wrong name lists the available channels.");
 
     install_stop_signal_handlers();
     try {
@@ -76,6 +88,10 @@ int main(int argc, char** argv) {
             const io::Summary s = app::run_case(case_path, out_dir, quiet);
             std::fputs(app::statistics_table(s).c_str(), stdout);
             std::printf("results in %s\n", out_dir.c_str());
+            return 0;
+        }
+        if (*exp) {
+            app::export_channels(export_dir, app::split_channels(channels), export_out);
             return 0;
         }
         if (*validate) return app::run_en50318_validation(examples, out_dir, json, quiet || json);

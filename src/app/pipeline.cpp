@@ -9,6 +9,7 @@
 #include "io/atomic_file.hpp"
 #include "io/case_loader.hpp"
 #include "io/csv.hpp"
+#include "io/results_h5.hpp"
 #include "post/en50367.hpp"
 #include "post/filter.hpp"
 #include "post/statistics.hpp"
@@ -152,13 +153,28 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, b
         prep.kase, *prep.track, prep.catenary, [&](double done, double total) { progress.update(done, total); });
     progress.finish();
     io::Summary s = assess(prep, r);
+    std::vector<std::vector<double>> filtered;
     for (std::size_t p = 0; p < r.pantographs.size(); ++p) {
         const models::PantographRecord& rec = r.pantographs[p];
-        const std::vector<double> filt = filtered_force(prep.kase, r, p);
+        const std::vector<double>& filt = filtered.emplace_back(filtered_force(prep.kase, r, p));
         io::write_csv((std::filesystem::path(out_dir) / fmt::format("contact_force_{}.csv", rec.name)).string(),
                       {{"time_s", &rec.time_s}, {"position_m", &rec.position_m}, {"force_raw_N", &rec.force_N},
                        {"force_filtered_N", &filt}});
     }
+    // results.h5: every recorded channel (docs/results-format.md), also for an incomplete run.
+    io::ResultsH5Input h5;
+    h5.kase = &prep.kase;
+    h5.case_sha256 = s.case_sha256;
+    h5.version = s.version;
+    h5.date_utc = io::utc_now_iso8601();
+    h5.complete = r.complete;
+    h5.stop_reason = r.stop_reason;
+    h5.pantographs = &r.pantographs;
+    h5.filtered_force_N = std::move(filtered);
+    h5.supports = &r.supports;
+    h5.catenary = &r.catenary;
+    h5.summary_json = io::to_json(s).dump(2) + "\n";
+    io::write_results_h5((std::filesystem::path(out_dir) / "results.h5").string(), h5);
     // summary.json last: its presence with "complete": true marks a finished run.
     io::write_summary((std::filesystem::path(out_dir) / "summary.json").string(), s);
     if (r.interrupted_by) throw Interrupted(r.interrupted_by, r.stop_reason + "; results so far are kept, marked incomplete");

@@ -1,0 +1,421 @@
+#include "io/results_h5.hpp"
+
+#include <H5Cpp.h>
+#include <algorithm>
+#include <cerrno>
+#include <charconv>
+#include <cstdio>
+#include <cstring>
+#include <ctime>
+#include <fcntl.h>
+#include <functional>
+#include <stdexcept>
+#include <tuple>
+#include <unistd.h>
+
+namespace railcosim::io {
+
+namespace {
+
+// HDF5 prints its error stack on stderr by default; railcosim reports errors itself.
+void quiet_hdf5() {
+    static const bool once = [] {
+        H5::Exception::dontPrint();
+        return true;
+    }();
+    (void)once;
+}
+
+std::string h5_message(const H5::Exception& e) {
+    std::string m = e.getDetailMsg();
+    return m.empty() ? std::string("HDF5 error") : m;
+}
+
+H5::StrType utf8_string_type() {
+    H5::StrType t(H5::PredType::C_S1, H5T_VARIABLE);
+    t.setCset(H5T_CSET_UTF8);
+    return t;
+}
+
+void string_attribute(H5::H5Object& obj, const std::string& name, const std::string& value) {
+    const H5::StrType t = utf8_string_type();
+    H5::Attribute a = obj.createAttribute(name, t, H5::DataSpace(H5S_SCALAR));
+    a.write(t, value);
+}
+
+void int_attribute(H5::H5Object& obj, const std::string& name, int value) {
+    H5::Attribute a = obj.createAttribute(name, H5::PredType::STD_I32LE, H5::DataSpace(H5S_SCALAR));
+    a.write(H5::PredType::NATIVE_INT, &value);
+}
+
+// Groups and datasets are created without modification times so that two runs of the same case
+// differ only in the root attribute date_utc.
+class Writer {
+public:
+    explicit Writer(const std::string& path) : file_(path, H5F_ACC_TRUNC) {}
+
+    H5::H5File& file() { return file_; }
+
+    void group(const std::string& path) {
+        const hid_t gcpl = H5Pcreate(H5P_GROUP_CREATE);
+        H5Pset_obj_track_times(gcpl, false);
+        const hid_t g = H5Gcreate2(file_.getId(), path.c_str(), H5P_DEFAULT, gcpl, H5P_DEFAULT);
+        H5Pclose(gcpl);
+        if (g < 0) throw std::runtime_error("cannot create group " + path);
+        H5Gclose(g);
+    }
+
+    void string_dataset(const std::string& path, const std::string& value, const std::string& description) {
+        H5::DSetCreatPropList plist;
+        H5Pset_obj_track_times(plist.getId(), false);
+        const H5::StrType t = utf8_string_type();
+        H5::DataSet d = file_.createDataSet(path, t, H5::DataSpace(H5S_SCALAR), plist);
+        d.write(value, t);
+        string_attribute(d, "description", description);
+    }
+
+    // A numeric dataset of shape `dims` from row-major `data` (float64 or int32 in the file).
+    H5::DataSet numeric(const std::string& path, const std::vector<hsize_t>& dims, const void* data, bool is_int,
+                        const std::string& unit, const std::string& description, bool compress = false) {
+        H5::DSetCreatPropList plist;
+        H5Pset_obj_track_times(plist.getId(), false);
+        const bool nonempty = std::all_of(dims.begin(), dims.end(), [](hsize_t d) { return d > 0; });
+        if (compress && nonempty) {
+            // Chunks of whole rows (frames), about 256 kB each.
+            const std::size_t elem = is_int ? 4 : 8;
+            hsize_t row = elem;
+            for (std::size_t i = 1; i < dims.size(); ++i) row *= dims[i];
+            std::vector<hsize_t> chunk = dims;
+            chunk[0] = std::clamp<hsize_t>(hsize_t{262144} / row, 1, dims[0]);
+            plist.setChunk(static_cast<int>(chunk.size()), chunk.data());
+            plist.setShuffle();
+            if (H5Zfilter_avail(H5Z_FILTER_DEFLATE) > 0) plist.setDeflate(4);
+        }
+        const H5::DataSpace space(static_cast<int>(dims.size()), dims.data());
+        const H5::PredType& file_type = is_int ? H5::PredType::STD_I32LE : H5::PredType::IEEE_F64LE;
+        const H5::PredType& mem_type = is_int ? H5::PredType::NATIVE_INT : H5::PredType::NATIVE_DOUBLE;
+        H5::DataSet d = file_.createDataSet(path, file_type, space, plist);
+        if (nonempty) d.write(data, mem_type);
+        string_attribute(d, "unit", unit);
+        string_attribute(d, "description", description);
+        return d;
+    }
+
+    void vector(const std::string& path, const std::vector<double>& v, const std::string& unit,
+                const std::string& description) {
+        numeric(path, {v.size()}, v.data(), false, unit, description);
+    }
+
+private:
+    H5::H5File file_;
+};
+
+void require(bool ok, const std::string& what) {
+    if (!ok) throw std::invalid_argument("results.h5: inconsistent input: " + what);
+}
+
+std::vector<double> flatten3(const std::vector<std::array<double, 3>>& v) {
+    std::vector<double> out;
+    out.reserve(v.size() * 3);
+    for (const auto& p : v) out.insert(out.end(), p.begin(), p.end());
+    return out;
+}
+
+std::vector<double> flatten_rows(const std::vector<std::vector<double>>& rows) {
+    std::vector<double> out;
+    for (const auto& r : rows) out.insert(out.end(), r.begin(), r.end());
+    return out;
+}
+
+void write_pantograph(Writer& w, const PantographRecord& p, const std::vector<double>& filtered, int index) {
+    const std::size_t n = p.time_s.size();
+    const std::string name = p.name;
+    require(!name.empty() && name != "." && name != ".." && name.find('/') == std::string::npos &&
+                name.find(',') == std::string::npos,
+            "pantograph name '" + name + "' cannot name an HDF5 group (empty, '.', or contains '/' or ',')");
+    for (const auto* v : {&p.position_m, &p.force_N, &p.lateral_on_strip_m, &p.head_height_m, &filtered})
+        require(v->size() == n, "pantograph " + name + ": channels of different lengths");
+    require(p.contact_point_W.size() == n, "pantograph " + name + ": contact_point_W length");
+    const std::size_t stages = p.stage_height_m.size();
+    require(p.stage_velocity_m_s.size() == stages && p.stage_acceleration_m_s2.size() == stages,
+            "pantograph " + name + ": stage kinematics");
+    for (std::size_t s = 0; s < stages; ++s)
+        require(p.stage_height_m[s].size() == n && p.stage_velocity_m_s[s].size() == n &&
+                    p.stage_acceleration_m_s2[s].size() == n,
+                "pantograph " + name + ": stage channel lengths");
+
+    const std::string g = "/pantographs/" + name;
+    w.group(g);
+    {
+        H5::Group grp = w.file().openGroup(g);
+        int_attribute(grp, "index", index);
+    }
+    w.vector(g + "/time", p.time_s, "s", "time of each sample");
+    w.vector(g + "/position", p.position_m, "m", "position of the pantograph along the track");
+    w.vector(g + "/force_raw", p.force_N, "N", "contact force, unfiltered (sum over the strip)");
+    w.vector(g + "/force_filtered", filtered, "N",
+             "contact force, zero-phase low-pass filtered as in the assessment (analysis.filter_cutoff, "
+             "analysis.filter_order); summary.json statistics are computed from this channel");
+    w.vector(g + "/lateral_on_strip", p.lateral_on_strip_m, "m",
+             "contact point on the strip from its centre, positive to the left");
+    w.vector(g + "/head_height", p.head_height_m, "m", "strip surface above the running surface");
+    const std::vector<double> cp = flatten3(p.contact_point_W);
+    w.numeric(g + "/contact_point_wire", {n, 3}, cp.data(), false, "m",
+              "contact point on the contact wire centreline, world x, y, z [sample][xyz]");
+    w.group(g + "/stages");
+    const std::vector<double> h = flatten_rows(p.stage_height_m), v = flatten_rows(p.stage_velocity_m_s),
+                              a = flatten_rows(p.stage_acceleration_m_s2);
+    for (auto [ds, data, unit, desc] :
+         {std::tuple{"height", &h, "m", "height of each stage above the pantograph base along the track normal"},
+          std::tuple{"velocity", &v, "m/s", "vertical velocity of each stage"},
+          std::tuple{"acceleration", &a, "m/s^2", "vertical acceleration of each stage"}}) {
+        H5::DataSet d = w.numeric(g + "/stages/" + ds, {stages, n}, data->data(), false, unit,
+                                  std::string(desc) + " [stage][sample], stage 0 lowest");
+        string_attribute(d, "channels", "rows");  // export: ".../stages/height/<k>" is stage k
+    }
+}
+
+void write_catenary(Writer& w, const CatenaryRecord& c) {
+    const std::size_t N = c.nodes.size(), F = c.time_s.size();
+    require(c.node_position_W.size() == N, "catenary node_position_W length");
+    for (const auto* v : {&c.displacement_m, &c.velocity_m_s, &c.acceleration_m_s2})
+        require(v->size() == F * N * 3, "catenary kinematics size (frames x nodes x 3)");
+    require(F == 0 ? c.dropper_force_N.empty() : c.dropper_force_N.size() % F == 0, "catenary dropper_force size");
+    require(F == 0 ? c.support_uplift_m.empty() : c.support_uplift_m.size() % F == 0, "catenary support_uplift size");
+    require(c.line_kind.size() == c.lines.size(), "catenary line_kind length");
+    const std::size_t D = F ? c.dropper_force_N.size() / F : 0, S = F ? c.support_uplift_m.size() / F : 0;
+
+    w.group("/catenary");
+    w.numeric("/catenary/nodes", {N}, c.nodes.data(), true, "1", "FE node index of each recorded node");
+    const std::vector<double> pos = flatten3(c.node_position_W);
+    w.numeric("/catenary/node_position", {N, 3}, pos.data(), false, "m",
+              "mesh (undeformed) position of each recorded node, world x, y, z [node][xyz]");
+    w.vector("/catenary/time", c.time_s, "s", "time of each frame (output.catenary_interval)");
+    w.numeric("/catenary/displacement", {F, N, 3}, c.displacement_m.data(), false, "m",
+              "displacement from the mesh position [frame][node][xyz]", true);
+    w.numeric("/catenary/velocity", {F, N, 3}, c.velocity_m_s.data(), false, "m/s", "velocity [frame][node][xyz]",
+              true);
+    w.numeric("/catenary/acceleration", {F, N, 3}, c.acceleration_m_s2.data(), false, "m/s^2",
+              "acceleration [frame][node][xyz]", true);
+    w.numeric("/catenary/dropper_force", {F, D}, c.dropper_force_N.data(), false, "N",
+              "axial force of each dropper, tension positive [frame][dropper]", true);
+    w.numeric("/catenary/support_uplift", {F, S}, c.support_uplift_m.data(), false, "m",
+              "vertical (track normal) displacement of each contact-wire support from the static state "
+              "[frame][support], supports in the order of /supports",
+              true);
+    std::vector<int> lines;
+    lines.reserve(c.lines.size() * 2);
+    for (const auto& l : c.lines) lines.insert(lines.end(), l.begin(), l.end());
+    w.numeric("/catenary/lines", {c.lines.size(), 2}, lines.data(), true, "1",
+              "line connectivity for drawing: pairs of row indices into /catenary/nodes, -1 = end not recorded");
+    H5::DataSet kind = w.numeric("/catenary/line_kind", {c.line_kind.size()}, c.line_kind.data(), true, "1",
+                                 "what each line of /catenary/lines is (see attribute codes)");
+    string_attribute(kind, "codes", "0 contact wire, 1 messenger, 2 dropper, 3 steady arm");
+}
+
+void write_all(Writer& w, const ResultsH5Input& in) {
+    H5::Group root = w.file().openGroup("/");
+    string_attribute(root, "schema", results_schema);
+    string_attribute(root, "railcosim_version", in.version);
+    string_attribute(root, "date_utc", in.date_utc);
+    string_attribute(root, "case_name", in.kase->name);
+    string_attribute(root, "case_sha256", in.case_sha256);
+    int_attribute(root, "complete", in.complete ? 1 : 0);
+    string_attribute(root, "stop_reason", in.stop_reason);
+
+    w.group("/case");
+    w.string_dataset("/case/yaml", in.kase->text, "the case file (YAML) as run; its SHA-256 is the root attribute case_sha256");
+    w.group("/summary");
+    w.string_dataset("/summary/json", in.summary_json, "summary.json of the run (schema railcosim.summary/1)");
+
+    w.group("/pantographs");
+    for (std::size_t p = 0; p < in.pantographs->size(); ++p)
+        write_pantograph(w, (*in.pantographs)[p], in.filtered_force_N[p], static_cast<int>(p));
+
+    if (in.catenary) write_catenary(w, *in.catenary);
+    else write_catenary(w, CatenaryRecord{});
+
+    w.group("/supports");
+    std::vector<double> s, u, t;
+    if (in.supports)
+        for (const SupportRecord& r : *in.supports) {
+            s.push_back(r.s_m);
+            u.push_back(r.max_uplift_m);
+            t.push_back(r.max_uplift_time_s);
+        }
+    w.vector("/supports/position", s, "m", "position of each contact-wire support along the track");
+    w.vector("/supports/max_uplift", u, "m", "largest upward displacement from the static position over the run");
+    w.vector("/supports/max_uplift_time", t, "s", "time of the largest uplift");
+}
+
+// HDF5 keeps its own buffers; sync the closed file to disk before the rename like write_file_atomic.
+void fsync_path(const std::string& p) {
+    const int fd = ::open(p.c_str(), O_RDONLY | O_CLOEXEC);
+    if (fd < 0) throw std::runtime_error(std::strerror(errno));
+    const int r = ::fsync(fd);
+    const int e = errno;
+    ::close(fd);
+    if (r != 0) throw std::runtime_error(std::strerror(e));
+}
+
+H5::H5File open_results(const std::string& path) {
+    quiet_hdf5();
+    try {
+        if (H5::H5File::isHdf5(path) <= 0) throw std::runtime_error("cannot read " + path + ": not an HDF5 file");
+        H5::H5File f(path, H5F_ACC_RDONLY);
+        return f;
+    } catch (const H5::Exception& e) {
+        throw std::runtime_error("cannot read " + path + ": " + h5_message(e));
+    }
+}
+
+// Does the path exist, checking each component (H5Lexists fails on a missing intermediate group)?
+bool path_exists(const H5::H5File& f, const std::string& path) {
+    std::size_t pos = 0;
+    while (true) {
+        const std::size_t next = path.find('/', pos);
+        const std::string prefix = path.substr(0, next);
+        if (prefix.empty() || !f.nameExists(prefix)) return false;
+        if (next == std::string::npos) return true;
+        if (f.childObjType(prefix) != H5O_TYPE_GROUP) return false;
+        pos = next + 1;
+    }
+}
+
+bool is_numeric(const H5::DataSet& d) {
+    const H5T_class_t c = d.getTypeClass();
+    return c == H5T_FLOAT || c == H5T_INTEGER;
+}
+
+std::string unit_of(const H5::DataSet& d) {
+    if (!d.attrExists("unit")) return "";
+    H5::Attribute a = d.openAttribute("unit");
+    std::string u;
+    a.read(a.getStrType(), u);
+    return u;
+}
+
+// Visits every dataset below `prefix` (depth first, names sorted).
+void walk(const H5::H5File& f, const std::string& prefix, const std::function<void(const std::string&)>& visit) {
+    H5::Group g = f.openGroup(prefix.empty() ? "/" : prefix);
+    std::vector<std::string> names;
+    for (hsize_t i = 0; i < g.getNumObjs(); ++i) names.push_back(g.getObjnameByIdx(i));
+    std::sort(names.begin(), names.end());
+    for (const std::string& n : names) {
+        const std::string p = prefix.empty() ? n : prefix + "/" + n;
+        const H5O_type_t t = g.childObjType(n);
+        if (t == H5O_TYPE_GROUP) walk(f, p, visit);
+        else if (t == H5O_TYPE_DATASET) visit(p);
+    }
+}
+
+std::vector<std::string> datasets_of_rank(const std::string& path, int rank) {
+    H5::H5File f = open_results(path);
+    std::vector<std::string> out;
+    try {
+        walk(f, "", [&](const std::string& p) {
+            H5::DataSet d = f.openDataSet(p);
+            if (is_numeric(d) && d.getSpace().getSimpleExtentNdims() == rank) out.push_back(p);
+        });
+    } catch (const H5::Exception& e) {
+        throw std::runtime_error("cannot read " + path + ": " + h5_message(e));
+    }
+    return out;
+}
+
+}  // namespace
+
+std::string utc_now_iso8601() {
+    const std::time_t now = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&now, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buf;
+}
+
+void write_results_h5(const std::string& path, const ResultsH5Input& in) {
+    require(in.kase != nullptr && in.pantographs != nullptr, "case and pantographs are required");
+    require(in.filtered_force_N.size() == in.pantographs->size(), "one filtered force per pantograph");
+    quiet_hdf5();
+    const std::string tmp = path + ".tmp-" + std::to_string(::getpid());
+    try {
+        {
+            Writer w(tmp);
+            write_all(w, in);
+        }  // closed here (all objects above are closed too)
+        fsync_path(tmp);
+    } catch (const H5::Exception& e) {
+        std::remove(tmp.c_str());
+        throw std::runtime_error("cannot write " + path + ": " + h5_message(e));
+    } catch (const std::invalid_argument&) {
+        std::remove(tmp.c_str());
+        throw;
+    } catch (const std::exception& e) {
+        std::remove(tmp.c_str());
+        throw std::runtime_error("cannot write " + path + ": " + e.what());
+    }
+    if (std::rename(tmp.c_str(), path.c_str()) != 0) {
+        const int e = errno;
+        std::remove(tmp.c_str());
+        throw std::runtime_error("cannot write " + path + ": " + std::strerror(e));
+    }
+}
+
+std::vector<std::string> list_channels(const std::string& path) { return datasets_of_rank(path, 1); }
+
+std::vector<std::string> list_column_datasets(const std::string& path) { return datasets_of_rank(path, 2); }
+
+bool read_channel(const std::string& path, const std::string& name, Channel& out) {
+    H5::H5File f = open_results(path);
+    try {
+        std::string ds = name;
+        long column = -1;
+        if (!path_exists(f, ds)) {  // "<2-D dataset>/<k>"?
+            const std::size_t slash = name.rfind('/');
+            if (slash == std::string::npos) return false;
+            const std::string idx = name.substr(slash + 1);
+            const auto [end, ec] = std::from_chars(idx.data(), idx.data() + idx.size(), column);
+            if (idx.empty() || ec != std::errc() || end != idx.data() + idx.size() || column < 0) return false;
+            ds = name.substr(0, slash);
+            if (!path_exists(f, ds)) return false;
+        }
+        if (f.childObjType(ds) != H5O_TYPE_DATASET) return false;
+        H5::DataSet d = f.openDataSet(ds);
+        if (!is_numeric(d)) return false;
+        const H5::DataSpace space = d.getSpace();
+        const int rank = space.getSimpleExtentNdims();
+        std::vector<hsize_t> dims(static_cast<std::size_t>(rank));
+        space.getSimpleExtentDims(dims.data());
+        if (column < 0 && rank != 1) return false;
+        // Channels of a 2-D dataset are its columns ([sample][k]) unless it says "channels" = "rows".
+        bool rows = false;
+        if (column >= 0 && rank == 2 && d.attrExists("channels")) {
+            H5::Attribute a = d.openAttribute("channels");
+            std::string v;
+            a.read(a.getStrType(), v);
+            rows = v == "rows";
+        }
+        if (column >= 0 && (rank != 2 || static_cast<hsize_t>(column) >= dims[rows ? 0 : 1])) return false;
+        hsize_t total = 1;
+        for (hsize_t x : dims) total *= x;
+        std::vector<double> all(total);
+        if (total) d.read(all.data(), H5::PredType::NATIVE_DOUBLE);
+        out.name = name;
+        out.unit = unit_of(d);
+        if (column < 0) {
+            out.data = std::move(all);
+        } else if (rows) {
+            const auto first = all.begin() + static_cast<long>(static_cast<hsize_t>(column) * dims[1]);
+            out.data.assign(first, first + static_cast<long>(dims[1]));
+        } else {
+            out.data.resize(dims[0]);
+            for (hsize_t r = 0; r < dims[0]; ++r) out.data[r] = all[r * dims[1] + static_cast<hsize_t>(column)];
+        }
+        return true;
+    } catch (const H5::Exception& e) {
+        throw std::runtime_error("cannot read " + path + ": " + h5_message(e));
+    }
+}
+
+}  // namespace railcosim::io

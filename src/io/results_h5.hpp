@@ -1,0 +1,60 @@
+// results.h5 (schema "railcosim.results/1"): every channel a run records, in one HDF5 file, for
+// engineers' own post-processing. The layout is fixed by docs/results-format.md; datasets may be
+// added in later versions of the schema, never removed or renamed. Every numeric dataset carries
+// the string attributes "unit" (SI; "1" for dimensionless quantities and indices) and
+// "description".
+//
+// The writer takes plain data (core/records.hpp) so that io does not depend on models/.
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/case.hpp"
+#include "core/records.hpp"
+
+namespace railcosim::io {
+
+inline constexpr const char* results_schema = "railcosim.results/1";
+
+struct ResultsH5Input {
+    const Case* kase = nullptr;          // name and YAML text as run
+    std::string case_sha256, version;
+    std::string date_utc;                // ISO 8601, e.g. utc_now_iso8601()
+    bool complete = false;
+    std::string stop_reason;             // empty if complete
+    const std::vector<PantographRecord>* pantographs = nullptr;
+    std::vector<std::vector<double>> filtered_force_N;  // one per pantograph, same length as its force_N
+    const std::vector<SupportRecord>* supports = nullptr;
+    const CatenaryRecord* catenary = nullptr;
+    std::string summary_json;            // summary.json text
+};
+
+// Writes `path` atomically: the file is created as "path.tmp-<pid>" and renamed when complete; on
+// failure the temporary is removed. Throws std::runtime_error naming the path if it cannot be
+// written, std::invalid_argument if the input is inconsistent (e.g. a pantograph name with '/').
+void write_results_h5(const std::string& path, const ResultsH5Input& in);
+
+// The current time, UTC, ISO 8601 to the second: "2025-01-31T12:34:56Z".
+std::string utc_now_iso8601();
+
+// --- reading (the `export` subcommand and tests) ----------------------------------------------
+
+struct Channel {
+    std::string name;   // dataset path without the leading '/', e.g. "pantographs/reference/time"
+    std::string unit;   // its "unit" attribute
+    std::vector<double> data;
+};
+
+// The channels of a results file: every 1-D numeric dataset, by path, sorted. Throws
+// std::runtime_error if the file cannot be opened as a railcosim results file.
+std::vector<std::string> list_channels(const std::string& path);
+
+// The 2-D numeric datasets, whose columns are channels "<path>/<k>" (e.g. "catenary/support_uplift/3").
+std::vector<std::string> list_column_datasets(const std::string& path);
+
+// Reads one channel: a 1-D numeric dataset, or column k of a 2-D one named "<path>/<k>". Returns
+// false if there is no such channel; throws std::runtime_error if the file cannot be read.
+bool read_channel(const std::string& path, const std::string& name, Channel& out);
+
+}  // namespace railcosim::io

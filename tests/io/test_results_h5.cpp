@@ -1,0 +1,235 @@
+// results.h5 writer and reader on a small synthetic input: layout, shapes, units, values.
+#include <gtest/gtest.h>
+
+#include <H5Cpp.h>
+#include <filesystem>
+#include <unistd.h>
+
+#include "io/results_h5.hpp"
+
+namespace fs = std::filesystem;
+using namespace railcosim;
+
+namespace {
+
+std::string temp_dir(const std::string& name) {
+    const auto d = fs::temp_directory_path() / ("railcosim-h5-" + std::to_string(::getpid()) + "-" + name);
+    fs::remove_all(d);
+    fs::create_directories(d);
+    return d.string();
+}
+
+bool has_tmp_file(const std::string& dir) {
+    for (const auto& e : fs::directory_iterator(dir))
+        if (e.path().filename().string().find(".tmp") != std::string::npos) return true;
+    return false;
+}
+
+std::string str_attr(const H5::H5Object& o, const std::string& name) {
+    H5::Attribute a = o.openAttribute(name);
+    std::string v;
+    a.read(a.getStrType(), v);
+    return v;
+}
+
+std::vector<hsize_t> dims_of(const H5::DataSet& d) {
+    const H5::DataSpace s = d.getSpace();
+    std::vector<hsize_t> dims(static_cast<std::size_t>(s.getSimpleExtentNdims()));
+    s.getSimpleExtentDims(dims.data());
+    return dims;
+}
+
+std::vector<double> read_all(const H5::DataSet& d) {
+    hsize_t n = 1;
+    for (hsize_t x : dims_of(d)) n *= x;
+    std::vector<double> v(n);
+    if (n) d.read(v.data(), H5::PredType::NATIVE_DOUBLE);
+    return v;
+}
+
+struct Synthetic {
+    Case kase;
+    std::vector<PantographRecord> pans;
+    std::vector<SupportRecord> sups;
+    CatenaryRecord cat;
+    io::ResultsH5Input in;
+
+    Synthetic() {
+        kase.name = "synthetic";
+        kase.text = "schema: railcosim.case/1\nname: synthetic\n# ü\n";
+        PantographRecord p;
+        p.name = "front";
+        const std::size_t n = 5;
+        for (std::size_t i = 0; i < n; ++i) {
+            const double t = 0.001 * static_cast<double>(i);
+            p.time_s.push_back(t);
+            p.position_m.push_back(10.0 + 83.3 * t);
+            p.force_N.push_back(100.0 + static_cast<double>(i) / 3.0);
+            p.lateral_on_strip_m.push_back(0.1 * static_cast<double>(i));
+            p.head_height_m.push_back(5.3);
+            p.contact_point_W.push_back({static_cast<double>(i), 0.2, 5.3});
+        }
+        p.stage_height_m = {{1, 2, 3, 4, 5}, {11, 12, 13, 14, 15}};
+        p.stage_velocity_m_s = {{0, 0, 0, 0, 0}, {1, 1, 1, 1, 1}};
+        p.stage_acceleration_m_s2 = {{2, 2, 2, 2, 2}, {3, 3, 3, 3, 3}};
+        pans.push_back(p);
+        sups = {{0.0, 0.01, 0.2}, {60.0, 0.05, 0.9}, {120.0, 0.03, 1.4}};
+        cat.nodes = {0, 7, 9, 12};
+        cat.node_position_W = {{0, 0, 5.3}, {1, 0, 5.3}, {2, 0, 5.3}, {2, 0, 6.5}};
+        cat.time_s = {0.0, 0.02, 0.04};
+        for (std::size_t k = 0; k < 3 * 4 * 3; ++k) {
+            cat.displacement_m.push_back(1e-3 * static_cast<double>(k));
+            cat.velocity_m_s.push_back(2e-3 * static_cast<double>(k));
+            cat.acceleration_m_s2.push_back(3e-3 * static_cast<double>(k));
+        }
+        cat.dropper_force_N = {100, 110, 101, 111, 102, 112};
+        cat.support_uplift_m = {0, 0, 0, 0.01, 0.02, 0.03, 0.011, 0.021, 0.031};
+        cat.lines = {{0, 1}, {1, 2}, {2, 3}, {3, -1}};
+        cat.line_kind = {0, 0, 2, 1};
+        in.kase = &kase;
+        in.case_sha256 = "abc123";
+        in.version = "9.9.9";
+        in.date_utc = io::utc_now_iso8601();
+        in.complete = true;
+        in.pantographs = &pans;
+        std::vector<double> filt = p.force_N;
+        for (double& f : filt) f += 0.5;
+        in.filtered_force_N = {filt};
+        in.supports = &sups;
+        in.catenary = &cat;
+        in.summary_json = "{\"schema\": \"railcosim.summary/1\"}\n";
+    }
+};
+
+}  // namespace
+
+TEST(ResultsH5, WritesDocumentedLayoutWithUnits) {
+    const std::string dir = temp_dir("layout");
+    const std::string path = dir + "/results.h5";
+    Synthetic s;
+    io::write_results_h5(path, s.in);
+    EXPECT_FALSE(has_tmp_file(dir));
+
+    H5::H5File f(path, H5F_ACC_RDONLY);
+    const H5::Group root = f.openGroup("/");
+    EXPECT_EQ(str_attr(root, "schema"), "railcosim.results/1");
+    EXPECT_EQ(str_attr(root, "railcosim_version"), "9.9.9");
+    EXPECT_EQ(str_attr(root, "case_name"), "synthetic");
+    EXPECT_EQ(str_attr(root, "case_sha256"), "abc123");
+    EXPECT_EQ(str_attr(root, "stop_reason"), "");
+    const std::string date = str_attr(root, "date_utc");
+    ASSERT_EQ(date.size(), 20u) << date;
+    EXPECT_EQ(date[10], 'T');
+    EXPECT_EQ(date.back(), 'Z');
+    int complete = -1;
+    root.openAttribute("complete").read(H5::PredType::NATIVE_INT, &complete);
+    EXPECT_EQ(complete, 1);
+
+    std::string yaml, json;
+    H5::DataSet y = f.openDataSet("/case/yaml");
+    y.read(yaml, y.getStrType());
+    EXPECT_EQ(yaml, s.kase.text);
+    H5::DataSet j = f.openDataSet("/summary/json");
+    j.read(json, j.getStrType());
+    EXPECT_EQ(json, s.in.summary_json);
+
+    struct Expect {
+        const char* path;
+        std::vector<hsize_t> dims;
+        const char* unit;
+    };
+    const std::vector<Expect> expected = {
+        {"/pantographs/front/time", {5}, "s"},
+        {"/pantographs/front/position", {5}, "m"},
+        {"/pantographs/front/force_raw", {5}, "N"},
+        {"/pantographs/front/force_filtered", {5}, "N"},
+        {"/pantographs/front/lateral_on_strip", {5}, "m"},
+        {"/pantographs/front/head_height", {5}, "m"},
+        {"/pantographs/front/contact_point_wire", {5, 3}, "m"},
+        {"/pantographs/front/stages/height", {2, 5}, "m"},
+        {"/pantographs/front/stages/velocity", {2, 5}, "m/s"},
+        {"/pantographs/front/stages/acceleration", {2, 5}, "m/s^2"},
+        {"/catenary/nodes", {4}, "1"},
+        {"/catenary/node_position", {4, 3}, "m"},
+        {"/catenary/time", {3}, "s"},
+        {"/catenary/displacement", {3, 4, 3}, "m"},
+        {"/catenary/velocity", {3, 4, 3}, "m/s"},
+        {"/catenary/acceleration", {3, 4, 3}, "m/s^2"},
+        {"/catenary/dropper_force", {3, 2}, "N"},
+        {"/catenary/support_uplift", {3, 3}, "m"},
+        {"/catenary/lines", {4, 2}, "1"},
+        {"/catenary/line_kind", {4}, "1"},
+        {"/supports/position", {3}, "m"},
+        {"/supports/max_uplift", {3}, "m"},
+        {"/supports/max_uplift_time", {3}, "s"},
+    };
+    for (const Expect& e : expected) {
+        ASSERT_TRUE(f.nameExists(e.path)) << e.path;
+        const H5::DataSet d = f.openDataSet(e.path);
+        EXPECT_EQ(dims_of(d), e.dims) << e.path;
+        EXPECT_EQ(str_attr(d, "unit"), e.unit) << e.path;
+        EXPECT_FALSE(str_attr(d, "description").empty()) << e.path;
+    }
+    EXPECT_EQ(read_all(f.openDataSet("/pantographs/front/force_raw")), s.pans[0].force_N);
+    EXPECT_EQ(read_all(f.openDataSet("/pantographs/front/force_filtered")), s.in.filtered_force_N[0]);
+    EXPECT_EQ(read_all(f.openDataSet("/pantographs/front/stages/height")),
+              (std::vector<double>{1, 2, 3, 4, 5, 11, 12, 13, 14, 15}));
+    EXPECT_EQ(read_all(f.openDataSet("/catenary/displacement")), s.cat.displacement_m);
+    EXPECT_EQ(read_all(f.openDataSet("/catenary/support_uplift")), s.cat.support_uplift_m);
+    EXPECT_EQ(read_all(f.openDataSet("/catenary/lines")), (std::vector<double>{0, 1, 1, 2, 2, 3, 3, -1}));
+    EXPECT_EQ(read_all(f.openDataSet("/supports/max_uplift")), (std::vector<double>{0.01, 0.05, 0.03}));
+    EXPECT_EQ(f.openDataSet("/catenary/nodes").getTypeClass(), H5T_INTEGER);
+    EXPECT_FALSE(str_attr(f.openDataSet("/catenary/line_kind"), "codes").empty());
+    // The large catenary datasets are chunked and compressed.
+    EXPECT_EQ(f.openDataSet("/catenary/displacement").getCreatePlist().getLayout(), H5D_CHUNKED);
+}
+
+TEST(ResultsH5, ReaderListsAndReadsChannels) {
+    const std::string dir = temp_dir("read");
+    const std::string path = dir + "/results.h5";
+    Synthetic s;
+    io::write_results_h5(path, s.in);
+    const auto ch = io::list_channels(path);
+    for (const char* c : {"pantographs/front/time", "pantographs/front/force_filtered", "supports/max_uplift",
+                          "catenary/time"})
+        EXPECT_NE(std::find(ch.begin(), ch.end(), c), ch.end()) << c;
+    EXPECT_EQ(std::find(ch.begin(), ch.end(), "catenary/displacement"), ch.end());  // 3-D: not a channel
+    io::Channel c;
+    ASSERT_TRUE(io::read_channel(path, "pantographs/front/force_raw", c));
+    EXPECT_EQ(c.unit, "N");
+    EXPECT_EQ(c.data, s.pans[0].force_N);
+    ASSERT_TRUE(io::read_channel(path, "catenary/support_uplift/1", c));
+    EXPECT_EQ(c.data, (std::vector<double>{0, 0.02, 0.021}));
+    ASSERT_TRUE(io::read_channel(path, "pantographs/front/stages/height/1", c));  // stage 1 (a row)
+    EXPECT_EQ(c.data, (std::vector<double>{11, 12, 13, 14, 15}));
+    EXPECT_FALSE(io::read_channel(path, "catenary/support_uplift/3", c));
+    EXPECT_FALSE(io::read_channel(path, "nothing/here", c));
+    EXPECT_FALSE(io::read_channel(path, "case/yaml", c));
+    EXPECT_THROW(io::list_channels(dir + "/missing.h5"), std::runtime_error);
+}
+
+TEST(ResultsH5, IncompleteRunIsMarked) {
+    const std::string dir = temp_dir("incomplete");
+    Synthetic s;
+    s.in.complete = false;
+    s.in.stop_reason = "diverged at t = 0.5 s";
+    s.in.catenary = nullptr;  // no catenary recorded: the group is there, empty
+    io::write_results_h5(dir + "/results.h5", s.in);
+    H5::H5File f(dir + "/results.h5", H5F_ACC_RDONLY);
+    int complete = -1;
+    f.openGroup("/").openAttribute("complete").read(H5::PredType::NATIVE_INT, &complete);
+    EXPECT_EQ(complete, 0);
+    EXPECT_EQ(str_attr(f.openGroup("/"), "stop_reason"), "diverged at t = 0.5 s");
+    EXPECT_EQ(dims_of(f.openDataSet("/catenary/displacement")), (std::vector<hsize_t>{0, 0, 3}));
+}
+
+TEST(ResultsH5, FailureLeavesNoTemporaryFile) {
+    const std::string dir = temp_dir("fail");
+    Synthetic s;
+    s.pans[0].force_N.pop_back();  // inconsistent lengths
+    EXPECT_THROW(io::write_results_h5(dir + "/results.h5", s.in), std::invalid_argument);
+    EXPECT_FALSE(fs::exists(dir + "/results.h5"));
+    EXPECT_FALSE(has_tmp_file(dir));
+    Synthetic ok;
+    EXPECT_THROW(io::write_results_h5("/proc/railcosim-no/results.h5", ok.in), std::runtime_error);
+}
