@@ -62,6 +62,13 @@ io::Summary assess(const Prepared& prep, const models::RunResult& r) {
         ps.name = rec.name;
         ps.window_from_m = from;
         ps.window_to_m = to;
+        // A pantograph that did not cover the whole window (a trailing one, or an interrupted run)
+        // is assessed on the part it covered, and says so.
+        if (!rec.position_m.empty() && (rec.position_m.front() > from + 1e-6 || rec.position_m.back() < to - 1e-6)) {
+            ps.window_covered_from_m = std::max(from, rec.position_m.front());
+            ps.window_covered_to_m = std::min(to, rec.position_m.back());
+            ps.window_partial = true;
+        }
         const auto [i0, i1] = post::window_indices(rec.position_m, from, to);
         if (i1 > i0 + 1) {
             const std::vector<double> filt = filtered_force(c, r, p);
@@ -125,6 +132,9 @@ std::string statistics_table(const io::Summary& s) {
     for (const io::PantographSummary& p : s.pantographs) {
         out += fmt::format("pantograph {}  window {:.1f}–{:.1f} m  ({} samples, {})\n", p.name, p.window_from_m,
                            p.window_to_m, p.stats.samples, s.filter);
+        if (p.window_partial)
+            out += fmt::format("  WARNING: this pantograph covered only {:.1f}–{:.1f} m of the window; the statistics "
+                               "are for that part\n", p.window_covered_from_m, p.window_covered_to_m);
         out += fmt::format("  mean Fm                {:9.2f} N   (EN 50367 target {:.1f} N)\n", p.stats.mean_N,
                            p.en50367.mean_target_N);
         out += fmt::format("  standard deviation     {:9.2f} N\n", p.stats.std_N);

@@ -26,6 +26,9 @@ nlohmann::json to_json(const Summary& s) {
         j["pantographs"].push_back({
             {"name", p.name},
             {"window_m", {p.window_from_m, p.window_to_m}},
+            {"window_partial", p.window_partial},
+            {"window_covered_m", p.window_partial ? nlohmann::json::array({p.window_covered_from_m, p.window_covered_to_m})
+                                                  : nlohmann::json::array({p.window_from_m, p.window_to_m})},
             {"samples", p.stats.samples},
             {"mean_N", p.stats.mean_N},
             {"std_N", p.stats.std_N},

@@ -15,6 +15,8 @@ namespace railcosim::io {
 struct PantographSummary {
     std::string name;
     double window_from_m = 0.0, window_to_m = 0.0;
+    bool window_partial = false;  // the pantograph covered only [covered_from, covered_to] of the window
+    double window_covered_from_m = 0.0, window_covered_to_m = 0.0;
     post::ContactForceStatistics stats{};
     double max_uplift_at_support_m = 0.0;
     double max_uplift_support_s_m = 0.0;

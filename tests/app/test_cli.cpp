@@ -119,3 +119,21 @@ void interrupt_run(const char* signal, int expected_status) {
 
 TEST(Cli, SigintStopsCleanlyAndMarksResultsIncomplete) { interrupt_run("INT", 130); }
 TEST(Cli, SigtermStopsCleanlyAndMarksResultsIncomplete) { interrupt_run("TERM", 143); }
+
+// Two pantographs 40 m apart: each gets its own statistics and CSV; the trailing one, which the run
+// ends before it leaves the window, is flagged as covering only part of it.
+TEST(Cli, SeveralPantographsEachAssessedAndPartialWindowFlagged) {
+    const std::string dir = temp_dir("two");
+    const auto r = run_cli("run " + source("tests/app/two_pantographs.yaml") + " -q -o " + dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("WARNING: this pantograph covered only"), std::string::npos) << r.out;
+    const auto j = nlohmann::json::parse(slurp(dir + "/summary.json"));
+    ASSERT_EQ(j["pantographs"].size(), 2u);
+    EXPECT_FALSE(j["pantographs"][0]["window_partial"].get<bool>());
+    EXPECT_TRUE(j["pantographs"][1]["window_partial"].get<bool>());
+    const double covered_to = j["pantographs"][1]["window_covered_m"][1];
+    EXPECT_NEAR(covered_to, 200.0 - 40.0, 0.1);  // end position minus the offset
+    EXPECT_LT(j["pantographs"][1]["samples"].get<long>(), j["pantographs"][0]["samples"].get<long>());
+    EXPECT_TRUE(std::filesystem::exists(dir + "/contact_force_reference.csv"));
+    EXPECT_TRUE(std::filesystem::exists(dir + "/contact_force_trailing.csv"));
+}
