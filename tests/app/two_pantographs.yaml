@@ -1,6 +1,6 @@
 # Two pantographs 40 m apart on the short test case; the run ends at 200 m, so the trailing one
 # covers only part of the analysis window (60–180 m).
-# (examples/en50318/300kmh.yaml) on 4 spans, window spans 2–3, coarse numerics (fast, not converged).
+# Data: the EN 50318 reference (examples/en50318/300kmh.yaml) on 4 spans, coarse numerics (fast, not converged).
 schema: railcosim.case/1
 name: short test case
 track: { type: straight }
