@@ -8,6 +8,7 @@
 
 #include "app/export.hpp"
 #include "app/pipeline.hpp"
+#include "app/report.hpp"
 #include "app/validate.hpp"
 #include "core/error.hpp"
 #include "core/interrupt.hpp"
@@ -15,15 +16,16 @@
 
 namespace {
 
-std::string default_examples_dir() {
-    // build/bin/railcosim -> ../../examples; else the source tree this binary was built from.
+// The source tree this binary belongs to (build/bin/railcosim -> ../..), holding examples/ and
+// tools/; the current directory if the binary was moved away from it.
+std::string default_source_dir() {
     std::error_code ec;
     const auto exe = std::filesystem::read_symlink("/proc/self/exe", ec);
     if (!ec) {
-        const auto cand = exe.parent_path().parent_path().parent_path() / "examples";
-        if (std::filesystem::is_directory(cand / "en50318")) return cand.string();
+        const auto root = exe.parent_path().parent_path().parent_path();
+        if (std::filesystem::exists(root / "tools" / "report.py")) return root.string();
     }
-    return "examples";
+    return ".";
 }
 
 }  // namespace
@@ -38,7 +40,9 @@ int main(int argc, char** argv) {
                "4 cannot write output, 130/143 stopped by SIGINT/SIGTERM (results kept, incomplete).\nRun 'railcosim SUBCOMMAND --help' for examples.");
 
     std::string case_path, out_dir = "out";
-    bool quiet = false, json = false;
+    bool quiet = false, json = false, no_report = false;
+    app::RunOptions options;
+    options.source_dir = default_source_dir();
 
     auto* check = cli.add_subcommand("check", "Validate a case file and print the model summary");
     check->add_option("case", case_path, "case file (YAML)")->required();
@@ -48,15 +52,20 @@ int main(int argc, char** argv) {
     run->add_option("case", case_path, "case file (YAML)")->required();
     run->add_option("-o,--output", out_dir, "output directory")->capture_default_str();
     run->add_flag("-q,--quiet", quiet, "no progress output");
-    run->footer("Example: railcosim run examples/en50318/300kmh.yaml -o out/en50318-300");
+    run->add_flag("--no-report", no_report, "do not write DIR/report.html");
+    run->add_flag("--animation", options.animation, "write the VTK series (DIR/catenary.pvd, DIR/pantographs.pvd) for ParaView");
+    run->add_option("--scale", options.animation_scale, "displacement scale factor of the animation")->capture_default_str();
+    run->footer("Examples:\n  railcosim run examples/en50318/300kmh.yaml -o out/en50318-300\n"
+                "  railcosim run examples/en50318/300kmh.yaml -o out/anim --animation --scale 20");
 
     auto* validate = cli.add_subcommand("validate", "Run a validation suite against a standard's reference case");
-    std::string suite, examples = default_examples_dir();
+    std::string suite, examples = (std::filesystem::path(options.source_dir) / "examples").string();
     validate->add_option("suite", suite, "validation suite")->required()->check(CLI::IsMember({"en50318"}));
     validate->add_flag("--json", json, "print the result as JSON");
     validate->add_option("--examples", examples, "examples directory")->capture_default_str();
     validate->add_option("-o,--output", out_dir, "output directory for the runs")->capture_default_str();
     validate->add_flag("-q,--quiet", quiet, "no progress output");
+    validate->add_flag("--no-report", no_report, "do not write the runs' report.html");
     validate->footer("Example: railcosim validate en50318 --json");
 
     auto* exp = cli.add_subcommand("export", "Write selected channels of DIR/results.h5 to CSV");
@@ -69,6 +78,12 @@ int main(int argc, char** argv) {
     exp->footer("Example: railcosim export out/en50318-300 --channels "
                 "pantographs/reference/time,pantographs/reference/force_filtered -o force.csv\n"
                 "Channels and units: docs/results-format.md; a wrong name lists the available channels.");
+
+    auto* report = cli.add_subcommand("report", "Write DIR/report.html (figures and EN 50367 table) from a run's results");
+    std::string report_dir;
+    report->add_option("dir", report_dir, "output directory of a run (holds summary.json and results.h5)")->required();
+    report->footer("Example: railcosim report out/en50318-300\n"
+                   "Needs Debian's python3-numpy, python3-matplotlib and python3-h5py (installed by setup.sh).");
 
     install_stop_signal_handlers();
     try {
@@ -84,8 +99,10 @@ int main(int argc, char** argv) {
             std::fputs(app::model_summary(p).c_str(), stdout);
             return 0;
         }
+        options.quiet = quiet || json;
+        options.report = !no_report;
         if (*run) {
-            const io::Summary s = app::run_case(case_path, out_dir, quiet);
+            const io::Summary s = app::run_case(case_path, out_dir, options);
             std::fputs(app::statistics_table(s).c_str(), stdout);
             std::printf("results in %s\n", out_dir.c_str());
             return 0;
@@ -94,7 +111,16 @@ int main(int argc, char** argv) {
             app::export_channels(export_dir, app::split_channels(channels), export_out);
             return 0;
         }
-        if (*validate) return app::run_en50318_validation(examples, out_dir, json, quiet || json);
+        if (*validate) return app::run_en50318_validation(examples, out_dir, json, options);
+        if (*report) {
+            if (!std::filesystem::is_directory(report_dir))
+                throw InputError("", 0, "", "report: " + report_dir + " is not a directory of run results");
+            const int rc = app::generate_report(report_dir, options.source_dir, false);
+            if (rc == 2) return 2;
+            if (rc != 0) throw std::runtime_error("report: tools/report.py failed with exit status " + std::to_string(rc));
+            std::printf("report in %s/report.html\n", report_dir.c_str());
+            return 0;
+        }
     } catch (const InputError& e) {
         std::fprintf(stderr, "railcosim: error: %s\n", e.what());
         return 2;

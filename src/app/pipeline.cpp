@@ -6,7 +6,9 @@
 
 #include "core/error.hpp"
 #include "core/progress.hpp"
+#include "app/report.hpp"
 #include "io/atomic_file.hpp"
+#include "io/vtk.hpp"
 #include "io/case_loader.hpp"
 #include "io/csv.hpp"
 #include "io/results_h5.hpp"
@@ -154,7 +156,8 @@ std::string statistics_table(const io::Summary& s) {
     return out;
 }
 
-io::Summary run_case(const std::string& case_path, const std::string& out_dir, bool quiet) {
+io::Summary run_case(const std::string& case_path, const std::string& out_dir, const RunOptions& options) {
+    const bool quiet = options.quiet;
     io::ensure_output_directory(out_dir);
     const Prepared prep = prepare(case_path);
     Progress progress(fmt::format("run {}", std::filesystem::path(case_path).filename().string()),
@@ -185,8 +188,21 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, b
     h5.catenary = &r.catenary;
     h5.summary_json = io::to_json(s).dump(2) + "\n";
     io::write_results_h5((std::filesystem::path(out_dir) / "results.h5").string(), h5);
-    // summary.json last: its presence with "complete": true marks a finished run.
+    if (options.animation) {
+        double strip = 0.0;
+        for (const PantographConfig& pc : prep.kase.pantographs) strip = std::max(strip, pc.strip_length);
+        io::write_vtk_series(out_dir, r.catenary, r.pantographs, strip, options.animation_scale);
+    }
+    // summary.json last of the results: its presence with "complete": true marks a finished run.
     io::write_summary((std::filesystem::path(out_dir) / "summary.json").string(), s);
+    // The report reads summary.json and results.h5; it is written even for an incomplete run
+    // (its title block then says INCOMPLETE).
+    if (options.report) {
+        const int rc = generate_report(out_dir, options.source_dir, quiet);
+        if (rc != 0)
+            throw std::runtime_error(fmt::format("the report could not be written (tools/report.py exit status {}); "
+                                                 "the other results in {} are complete", rc, out_dir));
+    }
     if (r.interrupted_by) throw Interrupted(r.interrupted_by, r.stop_reason + "; results so far are kept, marked incomplete");
     if (!r.complete) throw NumericalError(r.stop_reason + " (results so far are kept, marked incomplete)");
     return s;

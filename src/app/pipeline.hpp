@@ -34,7 +34,16 @@ std::vector<double> filtered_force(const Case& c, const models::RunResult& r, st
 std::string model_summary(const Prepared& p);
 std::string statistics_table(const io::Summary& s);
 
-// Runs a case and writes DIR/summary.json and the contact force CSVs. Returns the summary.
-io::Summary run_case(const std::string& case_path, const std::string& out_dir, bool quiet);
+struct RunOptions {
+    bool quiet = false;            // no progress output
+    bool report = true;            // DIR/report.html after the run (tools/report.py)
+    bool animation = false;        // the VTK series DIR/catenary.pvd, DIR/pantographs.pvd, DIR/animation/
+    double animation_scale = 1.0;  // displacement scale factor of the animation
+    std::string source_dir = ".";  // railcosim's source tree (holds tools/report.py)
+};
+
+// Runs a case and writes DIR/contact_force_<name>.csv, DIR/results.h5, DIR/summary.json and, as
+// asked, the animation and the report. Returns the summary.
+io::Summary run_case(const std::string& case_path, const std::string& out_dir, const RunOptions& options);
 
 }  // namespace railcosim::app

@@ -39,7 +39,8 @@ std::vector<ValidationRow> validate_en50318(const io::PantographSummary& p, int 
     return rows;
 }
 
-int run_en50318_validation(const std::string& examples_dir, const std::string& out_dir, bool json, bool quiet) {
+int run_en50318_validation(const std::string& examples_dir, const std::string& out_dir, bool json,
+                           const RunOptions& options) {
     nlohmann::json j;
     bool all = true;
     std::string table = fmt::format("EN 50318:2002 step 1 reference case (contact force 0-20 Hz, spans 5 and 6)\n"
@@ -48,7 +49,7 @@ int run_en50318_validation(const std::string& examples_dir, const std::string& o
     for (int speed : {250, 300}) {
         const std::string file = (std::filesystem::path(examples_dir) / "en50318" / fmt::format("{}kmh.yaml", speed)).string();
         const std::string dir = (std::filesystem::path(out_dir) / fmt::format("{}kmh", speed)).string();
-        const io::Summary s = run_case(file, dir, quiet);
+        const io::Summary s = run_case(file, dir, options);
         const auto rows = validate_en50318(s.pantographs.at(0), speed);
         nlohmann::json js;
         bool pass = true;

@@ -7,6 +7,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include "app/pipeline.hpp"
 #include "io/summary.hpp"
 
 namespace railcosim::app {
@@ -29,6 +30,7 @@ std::vector<ValidationRow> validate_en50318(const io::PantographSummary& p, int 
 
 // Runs both cases (examples_dir/en50318/{250,300}kmh.yaml), writes their outputs under out_dir,
 // prints the table (or JSON) to stdout, returns the exit status (0 = every quantity in range).
-int run_en50318_validation(const std::string& examples_dir, const std::string& out_dir, bool json, bool quiet);
+int run_en50318_validation(const std::string& examples_dir, const std::string& out_dir, bool json,
+                           const RunOptions& options);
 
 }  // namespace railcosim::app

@@ -1,0 +1,57 @@
+#include "app/report.hpp"
+
+#include <cerrno>
+#include <cstring>
+#include <fcntl.h>
+#include <filesystem>
+#include <iostream>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+#include <vector>
+
+extern char** environ;
+
+namespace railcosim::app {
+
+int generate_report(const std::string& dir, const std::string& source_dir, bool quiet) {
+    const std::string script = (std::filesystem::path(source_dir) / "tools" / "report.py").string();
+    if (!std::filesystem::exists(script)) {
+        std::cerr << "railcosim: error: report script " << script << " not found\n";
+        return 127;
+    }
+    if (::access(kReportPython, X_OK) != 0) {
+        std::cerr << "railcosim: error: " << kReportPython
+                  << " not found: the report needs Debian's python3 with python3-numpy, python3-matplotlib and "
+                     "python3-h5py\n";
+        return 127;
+    }
+    // No shell: the arguments are passed as they are, whatever characters the paths contain.
+    std::vector<std::string> args{kReportPython, script, dir};
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    if (quiet) posix_spawn_file_actions_addopen(&actions, STDOUT_FILENO, "/dev/null", O_WRONLY, 0);
+    pid_t pid = 0;
+    const int rc = ::posix_spawn(&pid, kReportPython, &actions, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&actions);
+    if (rc != 0) {
+        std::cerr << "railcosim: error: cannot start " << kReportPython << ": " << std::strerror(rc) << "\n";
+        return 127;
+    }
+    int status = 0;
+    while (::waitpid(pid, &status, 0) < 0) {
+        if (errno != EINTR) {
+            std::cerr << "railcosim: error: waiting for the report script: " << std::strerror(errno) << "\n";
+            return 127;
+        }
+    }
+    if (WIFEXITED(status)) return WEXITSTATUS(status);
+    if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+    return 127;
+}
+
+}  // namespace railcosim::app

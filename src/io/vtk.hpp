@@ -1,0 +1,33 @@
+// VTK animation of a run for ParaView: an XML time series (.pvd collections of .vtu frames) of the
+// deformed catenary and of the pantographs, written directly as ASCII XML (no VTK library).
+//
+//   DIR/catenary.pvd, DIR/pantographs.pvd              collections, one DataSet per catenary frame
+//   DIR/animation/catenary_NNNNNN.vtu                  recorded nodes, VTK_LINE cells for the lines
+//                                                     (CellData "kind": 0 contact wire, 1 messenger,
+//                                                     2 dropper, 3 steady arm), PointData
+//                                                     "displacement" (true, unscaled, m)
+//   DIR/animation/pantograph_NNNNNN.vtu                per pantograph a VTK_LINE for the strip (across
+//                                                     the track, centred on the head) and a
+//                                                     VTK_VERTEX for the head; CellData "pantograph"
+//                                                     (index), "force_N"
+//
+// Points are drawn at mesh position + scale × displacement. Each pantograph is taken at the sample
+// nearest in time to the catenary frame; its strip is drawn through the wire contact point moved by
+// (scale − 1) × the wire displacement interpolated there, so that it stays on the drawn wire.
+// Every file is written atomically (temporary name, then rename).
+#pragma once
+
+#include <string>
+#include <vector>
+
+#include "core/records.hpp"
+
+namespace railcosim::io {
+
+// Writes the series into `dir` (created if needed). Lines with an end of −1 (not recorded) are
+// skipped. No pantograph files are written when `pantos` is empty. Throws std::invalid_argument if
+// the record's arrays are inconsistent, std::runtime_error if a file cannot be written.
+void write_vtk_series(const std::string& dir, const CatenaryRecord& cat, const std::vector<PantographRecord>& pantos,
+                      double strip_length_m, double scale = 1.0);
+
+}  // namespace railcosim::io
