@@ -98,7 +98,7 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     }
     std::vector<double> head_height(np, 0.0);
     std::vector<contact::ContactMemory> memory(np);
-    Eigen::VectorXd d0;
+    Eigen::VectorXd d0, d_unloaded;
     std::vector<LumpedPantograph> pantos;
     for (std::size_t p = 0; p < np; ++p) {
         // Equilibrium (F_c = static uplift) with the strip at the design contact-wire height.
@@ -111,6 +111,7 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         const fem::FactorisedSpd K(sys.K);
         const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sys.n);
         d0 = fem::solve_static(cat.fe, sys, K, zero).d;
+        d_unloaded = d0;  // the catenary under gravity and tension alone: reference of the uplift
         // Strip of pantograph p at a height h above its base (h = 0: on the roof, to probe the wire).
         auto strip_at = [&](std::size_t p, double h) {
             const PantographConfig& pc = c.pantographs[p];
@@ -211,7 +212,9 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     std::vector<double> support_static;
     for (std::size_t k = 0; k < cat.cw_support_nodes.size(); ++k) {
         support_normal.push_back(track.frame(cat.support_s[k]).normal());
-        support_static.push_back(support_normal[k].dot(fem::node_translation(sys, d0, cat.cw_support_nodes[k])));
+        // Uplift is measured from the static position without pantographs (EN 50318: from the static
+        // catenary), so a support near a pantograph's start is not measured from a lifted position.
+        support_static.push_back(support_normal[k].dot(fem::node_translation(sys, d_unloaded, cat.cw_support_nodes[k])));
         res.supports.push_back({cat.support_s[k], 0.0, 0.0});
     }
 
