@@ -40,7 +40,7 @@ int main(int argc, char** argv) {
                "4 cannot write output, 130/143 stopped by SIGINT/SIGTERM (results kept, incomplete).\nRun 'railcosim SUBCOMMAND --help' for examples.");
 
     std::string case_path, out_dir = "out";
-    bool quiet = false, json = false, no_report = false;
+    bool quiet = false, json = false, no_report = false, verbose = false;
     app::RunOptions options;
     options.source_dir = default_source_dir();
 
@@ -52,6 +52,7 @@ int main(int argc, char** argv) {
     run->add_option("case", case_path, "case file (YAML)")->required();
     run->add_option("-o,--output", out_dir, "output directory")->capture_default_str();
     run->add_flag("-q,--quiet", quiet, "no progress output");
+    run->add_flag("-v,--verbose", verbose, "print the model summary before and the solver statistics after the run");
     run->add_flag("--no-report", no_report, "do not write DIR/report.html");
     run->add_flag("--animation", options.animation, "write the VTK series (DIR/catenary.pvd, DIR/pantographs.pvd) for ParaView");
     run->add_option("--scale", options.animation_scale, "displacement scale factor of the animation")->capture_default_str();
@@ -100,6 +101,7 @@ int main(int argc, char** argv) {
             return 0;
         }
         options.quiet = quiet || json;
+        options.verbose = verbose && !quiet;
         options.report = !no_report;
         if (*run) {
             const io::Summary s = app::run_case(case_path, out_dir, options);

@@ -1,6 +1,7 @@
 #include "app/pipeline.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
 
@@ -160,11 +161,20 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
     const bool quiet = options.quiet;
     io::ensure_output_directory(out_dir);
     const Prepared prep = prepare(case_path);
+    if (options.verbose) std::fputs(model_summary(prep).c_str(), stderr);
     Progress progress(fmt::format("run {}", std::filesystem::path(case_path).filename().string()),
                       quiet ? Progress::Mode::Quiet : Progress::Mode::Auto);
     const models::RunResult r = models::run_pantograph_catenary(
         prep.kase, *prep.track, prep.catenary, [&](double done, double total) { progress.update(done, total); });
     progress.finish();
+    if (options.verbose) {
+        const models::RunStats& st = r.stats;
+        std::fprintf(stderr,
+                     "run: %ld steps of %.4g ms, %ld solves (%ld low-rank columns), %ld unconverged steps, at most %d "
+                     "iterations per step; %.2f s wall for %.3f s simulated (real-time factor %.2f)\n",
+                     st.steps, st.dt_s * 1e3, st.solves, st.influence_columns, st.unconverged_steps,
+                     st.max_iterations_used, st.wall_s, st.simulated_s, st.simulated_s > 0 ? st.wall_s / st.simulated_s : 0.0);
+    }
     io::Summary s = assess(prep, r);
     std::vector<std::vector<double>> filtered;
     for (std::size_t p = 0; p < r.pantographs.size(); ++p) {

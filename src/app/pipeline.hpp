@@ -36,6 +36,7 @@ std::string statistics_table(const io::Summary& s);
 
 struct RunOptions {
     bool quiet = false;            // no progress output
+    bool verbose = false;          // model summary before and solver statistics after the run (stderr)
     bool report = true;            // DIR/report.html after the run (tools/report.py)
     bool animation = false;        // the VTK series DIR/catenary.pvd, DIR/pantographs.pvd, DIR/animation/
     double animation_scale = 1.0;  // displacement scale factor of the animation
