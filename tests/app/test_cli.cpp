@@ -21,7 +21,7 @@ TEST(Cli, VersionAndHelp) {
     const auto v = run_cli("--version");
     EXPECT_EQ(v.status, 0);
     EXPECT_NE(v.out.find("railcosim"), std::string::npos);
-    for (const char* sub : {"check", "run", "validate"}) {
+    for (const char* sub : {"check", "run", "validate", "report", "export"}) {
         const auto h = run_cli(std::string(sub) + " --help");
         EXPECT_EQ(h.status, 0) << sub;
         EXPECT_NE(h.out.find("Example"), std::string::npos) << sub;
@@ -95,6 +95,25 @@ TEST(Cli, TwoRunsAreBitIdentical) {
     for (auto* j : {&ja, &jb})
         for (const char* k : {"wall_s", "real_time_factor", "initialisation_s"}) (*j)["performance"].erase(k);
     EXPECT_EQ(ja.dump(), jb.dump());
+}
+
+// A contact wire that leaves the strip (stagger beyond half the strip) stops the run with a message
+// saying when and where, keeps the results marked incomplete, and exits 3.
+TEST(Cli, LostContactSearchStopsTheRunAndKeepsIncompleteResults) {
+    const std::string dir = temp_dir("lost");
+    std::string text = slurp(source("tests/app/short_case.yaml"));
+    const std::string from = "stagger: [\"0.2 m\", \"-0.2 m\"]", to = "stagger: [\"0.2 m\", \"-0.9 m\"]";
+    ASSERT_NE(text.find(from), std::string::npos);
+    text.replace(text.find(from), from.size(), to);
+    std::filesystem::create_directories(dir);
+    { std::ofstream(dir + "/case.yaml") << text; }
+    const auto r = run_cli("run " + dir + "/case.yaml -q --no-report -o " + dir + "/out");
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find("lost contact search"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("t = "), std::string::npos) << r.err;
+    const auto j = nlohmann::json::parse(slurp(dir + "/out/summary.json"));
+    EXPECT_FALSE(j["complete"].get<bool>());
+    EXPECT_TRUE(std::filesystem::exists(dir + "/out/results.h5"));
 }
 
 // SIGINT / SIGTERM mid-run: the run stops at a step boundary, keeps its results marked incomplete,

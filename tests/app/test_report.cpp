@@ -74,11 +74,16 @@ TEST_F(Report, SummaryOnlyOrFromTheRunsResults) {
     const std::string dir = copy("as-run");
     ASSERT_EQ(railcosim::app::generate_report(dir, RAILCOSIM_SOURCE_DIR, true), 0);
     expect_self_contained_report(dir);
+    // `railcosim run` writes results.h5, so the report has every section and figure of the issue:
+    // force against distance, histogram, spectrum, head height, uplift per support, dropper envelope.
+    ASSERT_TRUE(fs::exists(dir + "/results.h5"));
     const std::string html = slurp(dir + "/report.html");
-    if (!fs::exists(dir + "/results.h5"))
-        EXPECT_NE(html.find("results.h5 is not in the output directory"), std::string::npos);
-    else
-        EXPECT_GE(count(html, "<img alt="), 4);
+    EXPECT_EQ(count(html, "<img alt="), 6);
+    EXPECT_EQ(count(html, "<figcaption>"), 6);
+    for (const char* s : {"Contact force", "Histogram", "power spectral density", "Vertical amplitude in the window",
+                          "Largest upward displacement", "Minimum and maximum force of each", "EN 50367",
+                          "input SHA-256"})
+        EXPECT_NE(html.find(s), std::string::npos) << s;
     fs::remove_all(dir);
 }
 
@@ -128,11 +133,9 @@ TEST_F(Report, MissingInputsGiveAnErrorStatus) {
 }
 
 TEST_F(Report, CliReportSubcommand) {
-    // EXPECTS (lead to wire): `railcosim report DIR` -> tools/report.py DIR, exit 0, DIR/report.html.
-    // Until then CLI11 answers `report --help` with the top-level help, whose usage line lacks "railcosim report".
     const auto help = run_cli("report --help");
-    if (help.status != 0 || help.out.find("railcosim report") == std::string::npos)
-        GTEST_SKIP() << "`railcosim report` subcommand not wired yet (expects `railcosim report DIR`)";
+    ASSERT_EQ(help.status, 0);
+    EXPECT_NE(help.out.find("Example: railcosim report"), std::string::npos) << help.out;
     const std::string dir = copy("cli");
     const auto r = run_cli("report " + dir);
     ASSERT_EQ(r.status, 0) << r.err;
