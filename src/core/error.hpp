@@ -24,13 +24,7 @@ public:
     const std::string& key() const { return key_; }  // dotted path, e.g. "catenary.contact_wire.tension"
 
 private:
-    static std::string format(const std::string& file, int line, const std::string& key,
-                              const std::string& what) {
-        std::string s = file.empty() ? std::string("<input>") : file;
-        if (line > 0) s += ":" + std::to_string(line);
-        if (!key.empty()) s += ": " + key;
-        return s + ": " + what;
-    }
+    static std::string format(const std::string& file, int line, const std::string& key, const std::string& what);
     std::string file_;
     int line_;
     std::string key_;
