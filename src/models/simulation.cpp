@@ -63,8 +63,9 @@ double static_penetration(const contact::ContactLaw& law, double force_N) {
 
 }  // namespace
 
-// 0.25 ms: halving it changes no EN 50318 statistic by more than about 1 % (docs/convergence.md),
-// while 1 ms underestimates σ by 13 % at 300 km/h.
+// 0.25 ms: halving it changes Fm, σ, Fm + 3σ, the maximum and the uplift of the EN 50318 case by at
+// most 1.1 % (Fm − 3σ by up to 5 %, the minimum by 2.3 %: docs/convergence.md); 1 ms underestimates
+// σ by 11 % at 300 km/h.
 double default_time_step(const Case&) { return 0.25e-3; }
 
 RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
