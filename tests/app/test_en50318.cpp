@@ -53,4 +53,5 @@ TEST(En50318, ReferenceCaseAgainstAcceptanceRangesAtBothSpeeds) {
     }
     EXPECT_EQ(j["pass"].get<bool>(), all);
     EXPECT_EQ(r.status, all ? 0 : 1);
+    std::filesystem::remove_all(out);  // two full results.h5 files (~60 MB each)
 }
