@@ -213,6 +213,9 @@ def pantograph_section(name, summ, data, results, idx, filter_text="low-pass"):
 
     pos, t = data.get("position"), data.get("time")
     raw, filt, head = data.get("force_raw"), data.get("force_filtered"), data.get("head_height")
+    if pos is None or len(pos) == 0:
+        out.append(note_html(f"pantograph {name} has no recorded samples (the run stopped before its first one)."))
+        return "".join(out)
     supports = results.supports.get("position")
     droppers = results.dropper_s
     if droppers is not None:
@@ -367,6 +370,9 @@ def statistics_tables(summ):
         rows.append(f"<tr><td>{html.escape(label)}</td><td class=\"num\">{html.escape(s)}</td></tr>")
     window = summ.get("window_m")
     head = f"Contact force statistics (window {window[0]:.1f}–{window[1]:.1f} m)" if window else "Contact force statistics"
+    if summ.get("window_partial"):
+        c = summ.get("window_covered_m", [float("nan"), float("nan")])
+        head += f" — WARNING: this pantograph covered only {c[0]:.1f}–{c[1]:.1f} m of the window"
     out = [f"<div class=\"tables\"><table><caption>{html.escape(head)}</caption>"
            "<tr><th>quantity</th><th>value</th></tr>" + "".join(rows) + "</table>"]
     en = summ.get("en50367", {})
@@ -396,9 +402,16 @@ def supports_section(results, summary):
     if pos is not None and upl is not None and len(pos) == len(upl) and len(pos):
         fig, ax = plt.subplots(figsize=(11, 4))
         width = 0.6 * float(np.median(np.diff(np.sort(pos)))) if len(pos) > 1 else 5.0
-        colours = ["tab:orange" if u > 0.12 else "tab:blue" for u in upl]
+        # The case's uplift limit (analysis.max_uplift_limit), from the assessment's criterion.
+        limit_m = 0.12
+        for p in summary.get("pantographs", []):
+            for c in p.get("en50367", {}).get("criteria", []):
+                if "uplift" in c.get("quantity", ""):
+                    limit_m = float(c.get("limit", limit_m))
+        colours = ["tab:orange" if u > limit_m else "tab:blue" for u in upl]
         ax.bar(pos, upl * 1000.0, width=width, color=colours)
-        ax.axhline(120.0, color="tab:red", ls="--", lw=1, label="EN 50367 uplift limit at the steady arm 120 mm")
+        ax.axhline(limit_m * 1000.0, color="tab:red", ls="--", lw=1,
+                   label=f"EN 50367 uplift limit at the steady arm {limit_m * 1000:.0f} mm")
         for p in summary.get("pantographs", []):
             w = p.get("window_m")
             if w:
@@ -409,11 +422,11 @@ def supports_section(results, summary):
         ax.set_xlabel("support position s [m]")
         ax.set_ylabel("maximum uplift [mm]")
         ax.set_title("Maximum uplift of the contact wire at each support")
-        ax.set_ylim(0, max(130.0, float(np.max(upl)) * 1000.0 * 1.15))
+        ax.set_ylim(0, max(limit_m * 1000.0 * 1.08, float(np.max(upl)) * 1000.0 * 1.15))
         ax.legend(loc="upper right", framealpha=0.9)
         out.append(figure_html(fig, "Figure S.1 — Largest upward displacement of the contact wire from its "
                                "static position at each support over the run (all pantographs; labels in mm). "
-                               "Dashed: EN 50367 limit used by the assessment (design-specific, 120 mm); "
+                               f"Dashed: EN 50367 limit used by the assessment (design-specific, {limit_m * 1000:.0f} mm); "
                                "shaded: assessment windows.", "uplift at supports"))
     else:
         out.append(note_html("/supports/position or /supports/max_uplift is missing in results.h5: no uplift chart."))
@@ -549,6 +562,9 @@ def main(argv=None):
         os.replace(tmp, out)
     except OSError as e:
         fail(f"cannot write '{out}': {e}")
+    finally:  # never leave a half-written report behind, whatever failed
+        if os.path.exists(tmp):
+            os.remove(tmp)
     print(f"report written to {out}")
     return 0
 

@@ -69,7 +69,9 @@ std::string export_csv(const std::string& dir, const std::vector<std::string>& c
 void export_channels(const std::string& dir, const std::vector<std::string>& channels, const std::string& out_path) {
     const std::string csv = export_csv(dir, channels);
     if (out_path.empty() || out_path == "-") {
-        std::fwrite(csv.data(), 1, csv.size(), stdout);
+        if (std::fwrite(csv.data(), 1, csv.size(), stdout) != csv.size() || std::fflush(stdout) != 0 ||
+            std::ferror(stdout))
+            throw std::runtime_error("export: cannot write the CSV to standard output");
         return;
     }
     io::write_file_atomic(out_path, csv);

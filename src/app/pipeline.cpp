@@ -6,6 +6,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "core/interrupt.hpp"
 #include "core/progress.hpp"
 #include "app/report.hpp"
 #include "io/atomic_file.hpp"
@@ -69,7 +70,7 @@ io::Summary assess(const Prepared& prep, const models::RunResult& r) {
         // is assessed on the part it covered, and says so.
         if (!rec.position_m.empty() && (rec.position_m.front() > from + 1e-6 || rec.position_m.back() < to - 1e-6)) {
             ps.window_covered_from_m = std::max(from, rec.position_m.front());
-            ps.window_covered_to_m = std::min(to, rec.position_m.back());
+            ps.window_covered_to_m = std::max(ps.window_covered_from_m, std::min(to, rec.position_m.back()));
             ps.window_partial = true;
         }
         const auto [i0, i1] = post::window_indices(rec.position_m, from, to);
@@ -87,9 +88,13 @@ io::Summary assess(const Prepared& prep, const models::RunResult& r) {
                 ps.max_uplift_support_s_m = sup.s_m;
             }
         }
-        if (ps.stats.samples > 0)
+        if (ps.stats.samples > 0) {
             ps.en50367 = post::assess_en50367(ps.stats, s.speed_kmh, supply, ps.max_uplift_at_support_m,
                                               c.analysis.max_uplift_limit);
+        } else {  // never reached the window (e.g. an interrupted run): nothing assessed, not a pass
+            ps.en50367.mean_target_N = post::mean_force_target_N(s.speed_kmh, supply);
+            ps.en50367.pass = false;
+        }
         s.pantographs.push_back(ps);
     }
     const models::RunStats& st = r.stats;
@@ -161,6 +166,18 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
     const bool quiet = options.quiet;
     io::ensure_output_directory(out_dir);
     const Prepared prep = prepare(case_path);
+    // Outputs of an earlier run in the same directory go first, so that a run that fails later
+    // never leaves an old summary.json ("complete": true) beside its own partial files.
+    {
+        namespace fs = std::filesystem;
+        std::error_code ec;
+        for (const char* f : {"summary.json", "results.h5", "report.html", "catenary.pvd", "pantographs.pvd"})
+            fs::remove(fs::path(out_dir) / f, ec);
+        fs::remove_all(fs::path(out_dir) / "animation", ec);
+        for (const auto& e : fs::directory_iterator(out_dir, ec))
+            if (e.path().filename().string().rfind("contact_force_", 0) == 0 && e.path().extension() == ".csv")
+                fs::remove(e.path(), ec);
+    }
     if (options.verbose) std::fputs(model_summary(prep).c_str(), stderr);
     Progress progress(fmt::format("run {}", std::filesystem::path(case_path).filename().string()),
                       quiet ? Progress::Mode::Quiet : Progress::Mode::Auto);
@@ -209,6 +226,8 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
     // (its title block then says INCOMPLETE).
     if (options.report) {
         const int rc = generate_report(out_dir, options.source_dir, quiet);
+        if (rc != 0 && stop_signal() != 0)
+            throw Interrupted(stop_signal(), "interrupted while writing the report; the other results are complete");
         if (rc != 0)
             throw std::runtime_error(fmt::format("the report could not be written (tools/report.py exit status {}); "
                                                  "the other results in {} are complete", rc, out_dir));

@@ -1,5 +1,7 @@
 #include "core/progress.hpp"
 
+#include "core/interrupt.hpp"
+
 #include <cstdio>
 #include <unistd.h>
 
@@ -39,7 +41,7 @@ void Progress::update(double done_m, double total_m) {
 void Progress::finish() {
     if (drawn_) std::fprintf(stderr, "\n");
     drawn_ = false;
-    if (!quiet_ && !tty_ && last_decile_ >= 0 && last_decile_ < 10) {
+    if (!quiet_ && !tty_ && last_decile_ >= 0 && last_decile_ < 10 && stop_signal() == 0) {
         const double el = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0_).count();
         std::fprintf(stderr, "%s: done in %.1f s\n", label_.c_str(), el);
     }

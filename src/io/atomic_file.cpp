@@ -26,9 +26,12 @@ void write_file_atomic(const std::string& path, const std::string& content) {
         }
         done += static_cast<std::size_t>(w);
     }
-    if (::fsync(fd) != 0 || ::close(fd) != 0) {
+    const bool synced = ::fsync(fd) == 0;
+    const int sync_errno = errno;
+    const bool closed = ::close(fd) == 0;  // always closed, even when fsync failed
+    if (!synced || !closed) {
         ::unlink(tmp.c_str());
-        throw std::runtime_error("cannot write " + path + ": " + std::strerror(errno));
+        throw std::runtime_error("cannot write " + path + ": " + std::strerror(synced ? errno : sync_errno));
     }
     if (std::rename(tmp.c_str(), path.c_str()) != 0) {
         const int e = errno;

@@ -7,6 +7,8 @@
 #include <yaml-cpp/eventhandler.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <cctype>
 #include <cerrno>
 #include <charconv>
 #include <cmath>
@@ -476,6 +478,12 @@ PantographConfig read_pantograph(const Ctx& ctx, const Field& f, std::size_t ind
     if (const Field* x = m.find("name")) {
         p.name = string_value(ctx, *x);
         check(ctx, *x, !p.name.empty(), "must not be empty");
+        // The name becomes part of file names (contact_force_<name>.csv) and HDF5 group paths.
+        check(ctx, *x,
+              p.name.size() <= 64 && std::all_of(p.name.begin(), p.name.end(), [](char ch) {
+                  return std::isalnum(static_cast<unsigned char>(ch)) || ch == '_' || ch == '-';
+              }),
+              "must be at most 64 letters, digits, '_' or '-' (it names output files)");
     }
     if (const Field* x = m.find("model")) p.model = choice(ctx, *x, {"lumped"});
     const Field& sf = m.require("stages");

@@ -343,7 +343,9 @@ void write_results_h5(const std::string& path, const ResultsH5Input& in) {
         {
             Writer w(tmp);
             write_all(w, in);
-        }  // closed here (all objects above are closed too)
+            w.file().flush(H5F_SCOPE_GLOBAL);
+            w.file().close();  // explicitly: a failure to flush or close must not be hidden by a destructor
+        }
         fsync_path(tmp);
     } catch (const H5::Exception& e) {
         std::remove(tmp.c_str());

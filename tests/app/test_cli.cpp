@@ -107,8 +107,12 @@ TEST(Cli, LostContactSearchStopsTheRunAndKeepsIncompleteResults) {
     text.replace(text.find(from), from.size(), to);
     std::filesystem::create_directories(dir);
     { std::ofstream(dir + "/case.yaml") << text; }
+    // A finished run first, in the same directory: its outputs must not survive the failed run.
+    ASSERT_EQ(run_cli("run " + source("tests/app/short_case.yaml") + " -q --animation -o " + dir + "/out").status, 0);
     const auto r = run_cli("run " + dir + "/case.yaml -q --no-report -o " + dir + "/out");
     EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_FALSE(std::filesystem::exists(dir + "/out/report.html"));
+    EXPECT_FALSE(std::filesystem::exists(dir + "/out/catenary.pvd"));
     EXPECT_NE(r.err.find("lost contact search"), std::string::npos) << r.err;
     EXPECT_NE(r.err.find("t = "), std::string::npos) << r.err;
     const auto j = nlohmann::json::parse(slurp(dir + "/out/summary.json"));
@@ -131,6 +135,9 @@ void interrupt_run(const char* signal, int expected_status) {
     EXPECT_FALSE(j["complete"].get<bool>()) << signal;
     EXPECT_NE(j["stop_reason"].get<std::string>().find(std::string("SIG") + signal), std::string::npos);
     EXPECT_TRUE(std::filesystem::exists(dir + "/contact_force_reference.csv")) << signal;
+    // Stopped before the analysis window: nothing is assessed, and nothing passes.
+    if (j["pantographs"][0]["samples"].get<long>() == 0)
+        EXPECT_FALSE(j["pantographs"][0]["en50367"]["pass"].get<bool>()) << signal;
     for (const auto& e : std::filesystem::directory_iterator(dir))
         EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
