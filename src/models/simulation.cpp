@@ -422,18 +422,25 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         }
         double d_max = 0.0;
         {
-            const double *pa0 = a0.data(), *pd = nm.predicted_d().data(), *pv = nm.predicted_v().data();
-            double *ca = cur.a.data(), *cd = cur.d.data(), *cv = cur.v.data();
-            const std::size_t nc = cols.size();
-            for (int i = 0; i < n; ++i) {
-                double acc = pa0[i];
-                for (std::size_t j = 0; j < nc; ++j) acc += coefs[j] * cols[j][i];
-                ca[i] = acc;
-                cd[i] = pd[i] + bdt2 * acc;
-                cv[i] = pv[i] + gdt * acc;
-                d_max = std::max(d_max, std::abs(cd[i]));
-                if (!std::isfinite(cd[i])) d_max = std::numeric_limits<double>::infinity();
+            // Column by column (vectorised axpy on restrict pointers), then d and v in one pass.
+            const int nn = n;
+            double* __restrict ca = cur.a.data();
+            std::copy(a0.data(), a0.data() + nn, ca);
+            for (std::size_t j = 0; j < cols.size(); ++j) {
+                const double* __restrict z = cols[j];
+                const double cj = coefs[j];
+                for (int i = 0; i < nn; ++i) ca[i] += cj * z[i];
             }
+            const double* __restrict pd = nm.predicted_d().data();
+            const double* __restrict pv = nm.predicted_v().data();
+            double* __restrict cd = cur.d.data();
+            double* __restrict cv = cur.v.data();
+            for (int i = 0; i < nn; ++i) {
+                cd[i] = pd[i] + bdt2 * ca[i];
+                cv[i] = pv[i] + gdt * ca[i];
+                d_max = std::max(d_max, std::abs(cd[i]));
+            }
+            if (!std::isfinite(d_max) || !cur.d.allFinite()) d_max = std::numeric_limits<double>::infinity();
         }
         cur.t = nm.next_time();
         if (!(d_max <= 10.0)) {
