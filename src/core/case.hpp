@@ -142,6 +142,8 @@ struct SimulationConfig {
     double time_step = 0.0;         // s, Newmark fixed step; 0 = the default 0.25 ms (docs/convergence.md)
     double start_position = 0.0;    // m along the track where the (first) pantograph starts
     double end_position = 0.0;      // m; 0 = the end of the last modelled span (before exit spans)
+    std::string integrator = "newmark";  // "newmark" (β = 1/4, γ = 1/2) or "hht" (HHT-α, for studies)
+    double hht_alpha = -0.05;       // α of HHT-α, in [−1/3, 0] (only with integrator: hht)
     double tolerance = 1e-9;        // m, displacement tolerance of the per-step nonlinear iterations
     int max_iterations = 20;        // per step
 };

@@ -100,16 +100,18 @@ long FactorisedSpd::factor_nonzeros() const {
 }
 
 namespace {
-SparseMatrix effective_matrix(const FeSystem& s, double dt, double beta, double gamma) {
-    SparseMatrix A = s.M + (gamma * dt) * s.C + (beta * dt * dt) * s.K;
+SparseMatrix effective_matrix(const FeSystem& s, double dt, double beta, double gamma, double alpha) {
+    const double w = 1.0 + alpha;  // exactly 1 for Newmark
+    SparseMatrix A = s.M + (w * gamma * dt) * s.C + (w * beta * dt * dt) * s.K;
     A.makeCompressed();
     return A;
 }
 }  // namespace
 
-Newmark::Newmark(const FeSystem& sys, double dt, double beta, double gamma)
-    : sys_(sys), dt_(dt), beta_(beta), gamma_(gamma), A_(effective_matrix(sys, dt, beta, gamma)) {
+Newmark::Newmark(const FeSystem& sys, double dt, double beta, double gamma, double alpha)
+    : sys_(sys), dt_(dt), beta_(beta), gamma_(gamma), alpha_(alpha), A_(effective_matrix(sys, dt, beta, gamma, alpha)) {
     RAILCOSIM_CHECK(dt > 0.0, "time step must be positive");
+    RAILCOSIM_CHECK(alpha <= 0.0 && alpha >= -1.0 / 3.0, "HHT alpha must lie in [-1/3, 0]");
     K_lower_ = sys.K.triangularView<Eigen::Lower>();
     C_lower_ = sys.C.triangularView<Eigen::Lower>();
     K_lower_.makeCompressed();
@@ -117,7 +119,11 @@ Newmark::Newmark(const FeSystem& sys, double dt, double beta, double gamma)
     d_pred_.setZero(sys.n); v_pred_.setZero(sys.n); rhs0_.setZero(sys.n); rhs_.setZero(sys.n);
 }
 
-void Newmark::predict(const FeState& s) {
+Newmark Newmark::hht(const FeSystem& sys, double dt, double alpha) {
+    return Newmark(sys, dt, 0.25 * (1.0 - alpha) * (1.0 - alpha), 0.5 * (1.0 - 2.0 * alpha), alpha);
+}
+
+void Newmark::predict(const FeState& s, const Eigen::VectorXd* f_nl_prev) {
     d_pred_ = s.d + dt_ * s.v + (0.5 * dt_ * dt_ * (1.0 - 2.0 * beta_)) * s.a;   // Eq. 11.5
     v_pred_ = s.v + (dt_ * (1.0 - gamma_)) * s.a;                                 // Eq. 11.6
     // K and C are symmetric: only their lower triangles are stored here and multiplied as
@@ -125,6 +131,15 @@ void Newmark::predict(const FeState& s) {
     rhs0_.noalias() = sys_.f_const;
     rhs0_.noalias() -= K_lower_.selfadjointView<Eigen::Lower>() * d_pred_;
     if (C_lower_.nonZeros() > 0) rhs0_.noalias() -= C_lower_.selfadjointView<Eigen::Lower>() * v_pred_;
+    if (alpha_ != 0.0) {
+        // HHT: (1+α)(F' − C ṽ − K d̃) − α(F − C v − K d), the nonlinear part of F' added by the caller.
+        rhs0_ *= 1.0 + alpha_;
+        rhs_.noalias() = sys_.f_const;
+        if (f_nl_prev) rhs_ += *f_nl_prev;
+        rhs_.noalias() -= K_lower_.selfadjointView<Eigen::Lower>() * s.d;
+        if (C_lower_.nonZeros() > 0) rhs_.noalias() -= C_lower_.selfadjointView<Eigen::Lower>() * s.v;
+        rhs0_.noalias() -= alpha_ * rhs_;
+    }
     t_next_ = s.t + dt_;
 }
 
@@ -146,7 +161,7 @@ void Newmark::complete(FeState& trial) const {
 }
 
 void Newmark::solve(const Eigen::VectorXd& f_nl, FeState& trial) {
-    rhs_ = rhs0_ + f_nl;
+    rhs_ = rhs0_ + (1.0 + alpha_) * f_nl;
     A_.solve(rhs_, trial.a);                                                        // Eq. 11.4
     ++solves_;
     trial.d = d_pred_ + (beta_ * dt_ * dt_) * trial.a;                              // Eq. 11.7

@@ -50,10 +50,20 @@ struct FeState {
 
 class Newmark {
 public:
-    Newmark(const FeSystem& sys, double dt, double beta = 0.25, double gamma = 0.5);
+    Newmark(const FeSystem& sys, double dt, double beta = 0.25, double gamma = 0.5, double alpha = 0.0);
+    // Hilber–Hughes–Taylor α method (Hughes, The Finite Element Method, §9.3.3): α ∈ [−1/3, 0],
+    // β = (1 − α)²/4, γ = (1 − 2α)/2. Second order, unconditionally stable, with numerical
+    // dissipation of the high frequencies growing with |α|; α = 0 is the trapezoidal rule.
+    //   M a' + (1+α)(C v' + K d') − α(C v + K d) = (1+α) F' − α F
+    static Newmark hht(const FeSystem& sys, double dt, double alpha);
     double dt() const { return dt_; }
     // Start a step from `s`: store the predictors and the constant part of the right-hand side.
-    void predict(const FeState& s);
+    // With α ≠ 0 the nonlinear forces of the previous step enter it (f_nl_prev, size n; may be
+    // null when α = 0).
+    void predict(const FeState& s, const Eigen::VectorXd* f_nl_prev = nullptr);
+    // Weight of the end-of-step nonlinear forces in the right-hand side: 1 + α.
+    double nonlinear_weight() const { return 1.0 + alpha_; }
+    double alpha() const { return alpha_; }
     // One trial solve with the nonlinear forces f_nl (size n). Writes t, d, v, a of `trial`.
     void solve(const Eigen::VectorXd& f_nl, FeState& trial);
     // The same without nonlinear forces (f_nl = 0).
@@ -73,7 +83,7 @@ public:
 
 private:
     const FeSystem& sys_;
-    double dt_, beta_, gamma_;
+    double dt_, beta_, gamma_, alpha_;
     FactorisedSpd A_;
     SparseMatrix K_lower_, C_lower_;  // lower triangles of the symmetric K and C
     Eigen::VectorXd d_pred_, v_pred_, rhs0_, rhs_;

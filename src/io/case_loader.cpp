@@ -538,7 +538,8 @@ void read_contact(const Ctx& ctx, const Field& f, ContactConfig& c) {
 }
 
 void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const CatenaryConfig& cat) {
-    Map m(ctx, f, {"speed", "time_step", "start_position", "end_position", "tolerance", "max_iterations"});
+    Map m(ctx, f, {"speed", "time_step", "start_position", "end_position", "tolerance", "max_iterations", "integrator",
+                   "hht_alpha"});
     const Field& sp = m.require("speed");
     s.speed = positive(ctx, sp, dim::velocity);
     const double c = std::sqrt(cat.contact_wire.tension / cat.contact_wire.mass_per_length);
@@ -571,6 +572,12 @@ void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const 
                      " m when end_position is not given");
     opt_positive(ctx, m, "tolerance", dim::length, s.tolerance);
     if (const Field* x = m.find("max_iterations")) s.max_iterations = static_cast<int>(integer(ctx, *x, 1, 1000));
+    if (const Field* x = m.find("integrator")) s.integrator = choice(ctx, *x, {"newmark", "hht"});
+    if (const Field* x = m.find("hht_alpha")) {
+        check(ctx, *x, s.integrator == "hht", "is only allowed with integrator: hht");
+        s.hht_alpha = quantity(ctx, *x, dim::dimensionless);
+        check(ctx, *x, s.hht_alpha >= -1.0 / 3.0 && s.hht_alpha <= 0.0, "must lie in [-1/3, 0]");
+    }
 }
 
 void read_analysis(const Ctx& ctx, const Field& f, AnalysisConfig& a, const CatenaryConfig& cat) {
@@ -924,6 +931,8 @@ std::string write_case(const Case& c) {
     e << Key << "end_position" << Value << q(s.end_position, "m");
     e << Key << "tolerance" << Value << q(s.tolerance, "m");
     e << Key << "max_iterations" << Value << s.max_iterations;
+    e << Key << "integrator" << Value << s.integrator;
+    if (s.integrator == "hht") e << Key << "hht_alpha" << Value << units::shortest(s.hht_alpha);
     e << EndMap;
 
     const AnalysisConfig& a = c.analysis;

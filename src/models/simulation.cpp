@@ -219,7 +219,10 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         res.supports.push_back({cat.support_s[k], 0.0, 0.0});
     }
 
-    fem::Newmark nm(sys, dt);
+    // Newmark's trapezoidal rule by default; HHT-α on request (numerical dissipation, studies only).
+    fem::Newmark nm = c.simulation.integrator == "hht" ? fem::Newmark::hht(sys, dt, c.simulation.hht_alpha)
+                                                       : fem::Newmark(sys, dt);
+    const double w_nl = nm.nonlinear_weight();  // 1 for Newmark, 1 + α for HHT
     InfluenceColumns influence(nm, slack, sys.n, 64 + 32 * static_cast<int>(np));
     const int n = sys.n;
     // DOFs read by the nonlinear forces: every dropper's, plus those of the contact elements near
@@ -243,7 +246,7 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     std::vector<std::pair<int, double>> wanted;  // (key, coefficient) evaluated at the current trial state
     std::vector<const double*> cols;             // active columns and coefficients, for the final assembly
     std::vector<double> coefs;
-    Eigen::VectorXd a0(n);
+    Eigen::VectorXd a0(n), f_nl_prev = Eigen::VectorXd::Zero(n);
     fem::FeState state, cur;
     state.resize(n);
     state.d = d0;
@@ -258,7 +261,8 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         for (const Active& c : active) {
             if (c.coef == 0.0) continue;
             const double* z = influence.column(c.slot).data();
-            for (std::size_t i = 0; i < interest.size(); ++i) acc[i] += z[interest[i]] * c.coef;
+            const double cw = c.coef * w_nl;
+            for (std::size_t i = 0; i < interest.size(); ++i) acc[i] += z[interest[i]] * cw;
         }
         double change = 0.0;
         for (std::size_t i = 0; i < interest.size(); ++i) {
@@ -354,7 +358,23 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
             res.interrupted_by = sig;
             break;
         }
-        nm.predict(state);
+        if (nm.alpha() != 0.0) {
+            // HHT needs the previous step's nonlinear forces: Σ b_j c_j of the committed coefficients.
+            f_nl_prev.setZero();
+            for (const Active& c : active) {
+                if (c.key < n) {
+                    f_nl_prev[c.key] += c.coef;
+                } else {
+                    const auto b = static_cast<std::size_t>(c.key - n);
+                    for (int k = 0; k < 6; ++k)
+                        if (slack.dofs(b)[static_cast<std::size_t>(k)] >= 0)
+                            f_nl_prev[slack.dofs(b)[static_cast<std::size_t>(k)]] += c.coef * slack.direction(b)[k];
+                }
+            }
+            nm.predict(state, &f_nl_prev);
+        } else {
+            nm.predict(state);
+        }
         nm.solve_base(cur);  // the linear part: a0, with no nonlinear force
         a0 = cur.a;
         for (Active& c : active) c.slot = influence.slot(c.key, step);  // re-fetch: a slot may have been reused
@@ -428,7 +448,7 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
             std::copy(a0.data(), a0.data() + nn, ca);
             for (std::size_t j = 0; j < cols.size(); ++j) {
                 const double* __restrict z = cols[j];
-                const double cj = coefs[j];
+                const double cj = coefs[j] * w_nl;
                 for (int i = 0; i < nn; ++i) ca[i] += cj * z[i];
             }
             const double* __restrict pd = nm.predicted_d().data();

@@ -392,3 +392,43 @@ TEST(FemSolversFactorisation, RefusesIndefiniteAndSingularMatrices) {
     EXPECT_THROW(railcosim::fem::FactorisedSpd(make(2.0, 0.5, -1.0)), railcosim::NumericalError);
     EXPECT_THROW(railcosim::fem::FactorisedSpd(make(2.0, 0.5, 0.125)), railcosim::NumericalError);  // det = 0
 }
+
+// HHT-α (Hughes, The Finite Element Method, §9.3.3): second order on a slow oscillator, and it
+// damps a mode that the time step does not resolve (ωΔt = 10) while the trapezoidal rule keeps
+// its amplitude (spectral radius 1). Both run on the same structure.
+namespace {
+double run_hht(const Oscillator& o, double k, double m, double dt, int steps, double alpha) {
+    Newmark nm = Newmark::hht(o.sys, dt, alpha);
+    FeState s, trial;
+    s.resize(o.sys.n);
+    trial.resize(o.sys.n);
+    s.d[0] = 1.0;
+    s.a[0] = -k / m;
+    const VectorXd zero = VectorXd::Zero(o.sys.n);
+    for (int i = 0; i < steps; ++i) {
+        nm.predict(s, &zero);
+        nm.solve(zero, trial);
+        s = trial;
+    }
+    return s.d[0];
+}
+}  // namespace
+
+TEST(FemSolversHht, SecondOrderAndHighFrequencyDissipation) {
+    const double m = 1.0, k = 4.0 * kPi * kPi;  // 1 Hz
+    const Oscillator o = make_oscillator(m, k);
+    std::vector<double> err;
+    // At t = 1.25 s the exact displacement cos(2π·1.25) is 0, so the error measures the phase
+    // (second order); at whole periods the phase error would only enter squared.
+    for (int steps : {40, 80, 160, 320})
+        err.push_back(std::abs(run_hht(o, k, m, 1.0 / steps, steps * 5 / 4, -0.1) - std::cos(2.0 * kPi * 1.25)));
+    for (std::size_t i = 0; i + 1 < err.size(); ++i) {
+        const double order = std::log2(err[i] / err[i + 1]);
+        EXPECT_GT(order, 1.8) << i;
+        EXPECT_LT(order, 2.2) << i;
+    }
+    // ωΔt = 10: after 50 steps HHT (α = −0.1) has damped the mode, the trapezoidal rule has not.
+    const double dt = 10.0 / (2.0 * kPi);
+    EXPECT_LT(std::abs(run_hht(o, k, m, dt, 50, -0.1)), 0.2);
+    EXPECT_GT(std::abs(run_hht(o, k, m, dt, 50, 0.0)) + std::abs(run_hht(o, k, m, dt, 51, 0.0)), 0.5);
+}
