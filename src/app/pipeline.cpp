@@ -46,7 +46,7 @@ std::vector<double> filtered_force(const Case& c, const models::RunResult& r, st
     return post::lowpass_zero_phase(r.pantographs[p].force_N, fs, c.analysis.filter_cutoff, c.analysis.filter_order);
 }
 
-io::Summary assess(const Prepared& prep, const models::RunResult& r) {
+io::Summary assess(const Prepared& prep, const models::RunResult& r, const std::vector<std::vector<double>>& filtered) {
     const Case& c = prep.kase;
     io::Summary s;
     s.case_name = c.name;
@@ -75,7 +75,7 @@ io::Summary assess(const Prepared& prep, const models::RunResult& r) {
         }
         const auto [i0, i1] = post::window_indices(rec.position_m, from, to);
         if (i1 > i0 + 1) {
-            const std::vector<double> filt = filtered_force(c, r, p);
+            const std::vector<double>& filt = filtered[p];
             const std::vector<double> fw(filt.begin() + static_cast<long>(i0), filt.begin() + static_cast<long>(i1));
             const std::vector<double> rw(rec.force_N.begin() + static_cast<long>(i0), rec.force_N.begin() + static_cast<long>(i1));
             ps.stats = post::contact_force_statistics(fw, rw);
@@ -192,14 +192,15 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
                      st.steps, st.dt_s * 1e3, st.solves, st.influence_columns, st.unconverged_steps,
                      st.max_iterations_used, st.wall_s, st.simulated_s, st.simulated_s > 0 ? st.wall_s / st.simulated_s : 0.0);
     }
-    io::Summary s = assess(prep, r);
+    // The 20 Hz filter once per pantograph: for the statistics, the CSV and results.h5.
     std::vector<std::vector<double>> filtered;
+    for (std::size_t p = 0; p < r.pantographs.size(); ++p) filtered.push_back(filtered_force(prep.kase, r, p));
+    io::Summary s = assess(prep, r, filtered);
     for (std::size_t p = 0; p < r.pantographs.size(); ++p) {
         const models::PantographRecord& rec = r.pantographs[p];
-        const std::vector<double>& filt = filtered.emplace_back(filtered_force(prep.kase, r, p));
         io::write_csv((std::filesystem::path(out_dir) / fmt::format("contact_force_{}.csv", rec.name)).string(),
                       {{"time_s", &rec.time_s}, {"position_m", &rec.position_m}, {"force_raw_N", &rec.force_N},
-                       {"force_filtered_N", &filt}});
+                       {"force_filtered_N", &filtered[p]}});
     }
     // results.h5: every recorded channel (docs/results-format.md), also for an incomplete run.
     io::ResultsH5Input h5;

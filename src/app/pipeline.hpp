@@ -26,7 +26,8 @@ std::unique_ptr<geometry::TrackGeometry> make_track(const Case& c);
 std::pair<double, double> analysis_window(const Case& c, const models::CatenaryModel& cat);
 
 // Filters, windows and assesses every pantograph of a run (EN 50367, thesis §11.2.5).
-io::Summary assess(const Prepared& p, const models::RunResult& r);
+// `filtered`: the filtered contact force of each pantograph (filtered_force), computed once by the caller.
+io::Summary assess(const Prepared& p, const models::RunResult& r, const std::vector<std::vector<double>>& filtered);
 // The filtered contact force of one pantograph over the whole record.
 std::vector<double> filtered_force(const Case& c, const models::RunResult& r, std::size_t pantograph);
 

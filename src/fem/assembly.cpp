@@ -51,13 +51,14 @@ const Rayleigh& group(const FeModel& m, int g) {
     return m.damping_groups[static_cast<std::size_t>(g)];
 }
 
-SparseMatrix to_rows(const Triplets& t, const std::vector<int>& row_of, const std::vector<int>& col_of, int rows, int cols) {
+Eigen::SparseMatrix<double, Eigen::RowMajor, int> to_rows(const Triplets& t, const std::vector<int>& row_of,
+                                                          const std::vector<int>& col_of, int rows, int cols) {
     Triplets r;
     for (const auto& e : t) {
         const int a = row_of[static_cast<std::size_t>(e.row())], b = col_of[static_cast<std::size_t>(e.col())];
         if (a >= 0 && b >= 0) r.emplace_back(a, b, e.value());
     }
-    SparseMatrix S(rows, cols);
+    Eigen::SparseMatrix<double, Eigen::RowMajor, int> S(rows, cols);
     S.setFromTriplets(r.begin(), r.end());
     S.makeCompressed();
     return S;
@@ -236,7 +237,7 @@ Eigen::Vector3d support_reaction(const FeSystem& sys, const Eigen::VectorXd& d, 
         const auto it = std::lower_bound(sys.fixed_full.begin(), sys.fixed_full.end(), full);
         if (it == sys.fixed_full.end() || *it != full) continue;
         const auto row = static_cast<int>(it - sys.fixed_full.begin());
-        R[k] = (sys.K_fixed * d)[row] - sys.f_fixed[row];
+        R[k] = sys.K_fixed.row(row).dot(d) - sys.f_fixed[row];
     }
     return R;
 }

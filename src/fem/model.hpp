@@ -115,7 +115,7 @@ struct FeSystem {
     // Rows of K for the fixed DOFs (fixed × free) and their constant loads, for support reactions:
     // the force a support applies to its node is R = K_fixed · d − f_fixed.
     std::vector<int> fixed_full;   // full DOF index of each fixed row
-    SparseMatrix K_fixed;
+    Eigen::SparseMatrix<double, Eigen::RowMajor, int> K_fixed;  // row-major: one reaction is one sparse row·d
     Eigen::VectorXd f_fixed;
 
     int free_dof(int node, int k) const { return dof_of[static_cast<std::size_t>(kDofsPerNode * node + k)]; }
