@@ -14,6 +14,9 @@
 #include "fem/solver.hpp"
 #include "models/influence.hpp"
 #include "models/pantograph.hpp"
+#include "cosim/protocol.hpp"
+#include <memory>
+#include <span>
 
 namespace railcosim::models {
 namespace {
@@ -61,6 +64,96 @@ double static_penetration(const contact::ContactLaw& law, double force_N) {
     return std::pow(force_N / law.stiffness, 1.0 / law.exponent);
 }
 
+// The pantographs as the catenary's time loop sees them. Monolithic: the lumped pantographs solved
+// together with the catenary, each trial step inside the step's contact iteration (§13.3.2).
+// Co-simulated: an MB subsystem (same process or another one) that leads each step and hands over
+// the strips at the end of the step (cosim/protocol.hpp, §8.3); within the step the strips are held.
+class PantographSide {
+public:
+    virtual ~PantographSide() = default;
+    virtual double head_compliance(std::size_t p) const = 0;
+    virtual double equilibrium_head_height(std::size_t p) const = 0;
+    // Static equilibrium under the start forces (loads at t = 0); fills the outputs at t = 0.
+    virtual void start(std::span<const cosim::ContactLoad> loads) = 0;
+    // Start of step to t_next: the loads are the committed ones at the previous FE time.
+    virtual void begin_step(double t_next, std::span<const cosim::ContactLoad> loads) = 0;
+    // Strip of pantograph p at the end of the step under the current estimate of its load.
+    virtual cosim::StripKinematics trial_strip(std::size_t p, const cosim::ContactLoad& load) = 0;
+    virtual void commit() = 0;
+    virtual void finish() = 0;
+    // Committed state, for records and messages.
+    virtual const cosim::PantographOutput& output(std::size_t p) const = 0;
+};
+
+class MonolithicSide final : public PantographSide {
+public:
+    MonolithicSide(std::vector<LumpedPantograph> pantos) : pantos_(std::move(pantos)), ps_(pantos_.size()),
+                                                           trial_(pantos_.size()), out_(pantos_.size()) {}
+    double head_compliance(std::size_t p) const override { return pantos_[p].head_compliance(); }
+    double equilibrium_head_height(std::size_t p) const override { return pantos_[p].equilibrium_head_height(); }
+    void start(std::span<const cosim::ContactLoad> loads) override {
+        for (std::size_t p = 0; p < pantos_.size(); ++p) {
+            const Eigen::Vector3d f(loads[p].force_W[0], loads[p].force_W[1], loads[p].force_W[2]);
+            const double fc = -f.dot(to_vec(pantos_[p].strip(pantos_[p].static_state(0.0, 0.0)).n_W));
+            ps_[p] = pantos_[p].static_state(fc, 0.0);
+            trial_[p] = ps_[p];
+            fill(p);
+        }
+    }
+    void begin_step(double, std::span<const cosim::ContactLoad>) override {}
+    cosim::StripKinematics trial_strip(std::size_t p, const cosim::ContactLoad& load) override {
+        pantos_[p].step(ps_[p], load, trial_[p]);
+        return pantos_[p].strip(trial_[p]);
+    }
+    void commit() override {
+        for (std::size_t p = 0; p < pantos_.size(); ++p) {
+            std::swap(ps_[p], trial_[p]);
+            fill(p);
+        }
+    }
+    void finish() override {}
+    const cosim::PantographOutput& output(std::size_t p) const override { return out_[p]; }
+
+private:
+    static Eigen::Vector3d to_vec(const double* x) { return {x[0], x[1], x[2]}; }
+    void fill(std::size_t p) {
+        const PantographState& s = ps_[p];
+        cosim::PantographOutput& o = out_[p];
+        o.strip = pantos_[p].strip(s);
+        o.base_position_m = pantos_[p].position(s.t);
+        o.head_height_m = s.z[s.z.size() - 1];
+        o.stages = static_cast<std::int32_t>(std::min<Eigen::Index>(s.z.size(), cosim::kMaxRecordedStages));
+        for (int i = 0; i < o.stages; ++i) {
+            o.stage_height_m[i] = s.z[i];
+            o.stage_velocity_m_s[i] = s.zd[i];
+            o.stage_acceleration_m_s2[i] = s.zdd[i];
+        }
+    }
+    std::vector<LumpedPantograph> pantos_;
+    std::vector<PantographState> ps_, trial_;
+    std::vector<cosim::PantographOutput> out_;
+};
+
+class CoSimulatedSide final : public PantographSide {
+public:
+    explicit CoSimulatedSide(cosim::MbSubsystem& mb, std::size_t np) : mb_(mb), out_(np), next_(np) {
+        RAILCOSIM_CHECK(mb.pantographs() == static_cast<int>(np), "the MB side has another number of pantographs");
+        mb_.describe(out_);
+    }
+    double head_compliance(std::size_t p) const override { return out_[p].head_compliance_m_per_N; }
+    double equilibrium_head_height(std::size_t p) const override { return out_[p].equilibrium_head_height_m; }
+    void start(std::span<const cosim::ContactLoad> loads) override { mb_.start(0.0, loads, out_); }
+    void begin_step(double t_next, std::span<const cosim::ContactLoad> loads) override { mb_.step_to(t_next, loads, next_); }
+    cosim::StripKinematics trial_strip(std::size_t p, const cosim::ContactLoad&) override { return next_[p].strip; }
+    void commit() override { std::swap(out_, next_); }
+    void finish() override { mb_.finish(); }
+    const cosim::PantographOutput& output(std::size_t p) const override { return out_[p]; }
+
+private:
+    cosim::MbSubsystem& mb_;
+    std::vector<cosim::PantographOutput> out_, next_;
+};
+
 }  // namespace
 
 // 0.25 ms: halving it changes Fm, σ, Fm + 3σ, the maximum and the uplift of the EN 50318 case by at
@@ -68,8 +161,9 @@ double static_penetration(const contact::ContactLaw& law, double force_N) {
 // σ by 11 % at 300 km/h.
 double default_time_step(const Case&) { return 0.25e-3; }
 
-RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
-                                  const ProgressFn& progress) {
+namespace {
+RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
+                   cosim::MbSubsystem* mb, const ProgressFn& progress) {
     using clock = std::chrono::steady_clock;
     const auto wall0 = clock::now();
     RunResult res;
@@ -100,12 +194,15 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
     std::vector<double> head_height(np, 0.0);
     std::vector<contact::ContactMemory> memory(np);
     Eigen::VectorXd d0, d_unloaded;
-    std::vector<LumpedPantograph> pantos;
-    for (std::size_t p = 0; p < np; ++p) {
-        // Equilibrium (F_c = static uplift) with the strip at the design contact-wire height.
-        const double h_eq = c.catenary.contact_wire_height - c.pantographs[p].roof_height - cat.contact_wire_radius +
-                            static_penetration(law, c.pantographs[p].static_force);
-        pantos.emplace_back(c.pantographs[p], track, V, s_start[p], dt, h_eq);
+    std::unique_ptr<PantographSide> side;
+    if (mb) {
+        side = std::make_unique<CoSimulatedSide>(*mb, np);
+    } else {
+        std::vector<LumpedPantograph> pantos;
+        for (std::size_t p = 0; p < np; ++p)
+            pantos.emplace_back(c.pantographs[p], track, V, s_start[p], dt,
+                                equilibrium_head_height(c, c.pantographs[p], cat.contact_wire_radius));
+        side = std::make_unique<MonolithicSide>(std::move(pantos));
     }
     std::vector<double> start_force(np, 0.0);
     {
@@ -165,8 +262,8 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
             d0 = fem::solve_static(cat.fe, sys, K, f_contact).d;
             double worst = 0.0;
             for (std::size_t p = 0; p < np; ++p) {
-                const double fs = c.pantographs[p].static_force, cp = pantos[p].head_compliance();
-                const double delta = pantos[p].equilibrium_head_height() + cp * (fs - F[p]) - wire_bottom(p);
+                const double fs = c.pantographs[p].static_force, cp = side->head_compliance(p);
+                const double delta = side->equilibrium_head_height(p) + cp * (fs - F[p]) - wire_bottom(p);
                 const double phi = F[p] - contact::contact_force(law, delta, 0.0, 0.0);
                 const double slope = delta > 0.0 ? contact::contact_force_slope(law, delta) : 0.0;
                 worst = std::max(worst, std::abs(phi) / fs);
@@ -183,8 +280,8 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         }
         for (std::size_t p = 0; p < np; ++p) {
             start_force[p] = F[p];
-            head_height[p] = pantos[p].equilibrium_head_height() +
-                             pantos[p].head_compliance() * (c.pantographs[p].static_force - F[p]);
+            head_height[p] = side->equilibrium_head_height(p) +
+                             side->head_compliance(p) * (c.pantographs[p].static_force - F[p]);
             const contact::ContactResult r = wire.evaluate(d0, zero, strip_at(p, head_height[p]), memory[p]);
             contact::WireContact::commit(r, memory[p]);
             // A contact that exists from the static start has no impact speed: no hysteresis damping
@@ -193,19 +290,25 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         }
     }
 
-    std::vector<PantographState> ps(np), ps_trial(np);
-    std::vector<cosim::ContactLoad> load(np);
+    std::vector<cosim::ContactLoad> load(np), committed_load(np);
     std::vector<contact::ContactResult> contact_res(np);
     for (std::size_t p = 0; p < np; ++p) {
-        ps[p] = pantos[p].static_state(start_force[p], 0.0);
-        ps_trial[p] = ps[p];
         const geometry::TrackFrame f = track.frame(s_start[p]);
-        for (int i = 0; i < 3; ++i) load[p].force_W[i] = -start_force[p] * f.normal()[i];
+        const contact::ContactResult r = wire.evaluate(d0, Eigen::VectorXd::Zero(sys.n), [&] {
+            contact::StripState st;
+            st.p_a_W = f.to_world({0.0, -0.5 * c.pantographs[p].strip_length, c.pantographs[p].roof_height + head_height[p]});
+            st.p_b_W = f.to_world({0.0, 0.5 * c.pantographs[p].strip_length, c.pantographs[p].roof_height + head_height[p]});
+            st.v_a_W = st.v_b_W = Eigen::Vector3d::Zero();
+            st.n_W = f.normal();
+            return st;
+        }(), memory[p]);
+        for (int i = 0; i < 3; ++i) {
+            load[p].force_W[i] = -start_force[p] * f.normal()[i];
+            load[p].point_W[i] = r.p_strip_W[i];
+        }
+        load[p].in_contact = 1;
         res.pantographs.push_back({});
         res.pantographs[p].name = c.pantographs[p].name;
-        for (auto* series : {&res.pantographs[p].stage_height_m, &res.pantographs[p].stage_velocity_m_s,
-                             &res.pantographs[p].stage_acceleration_m_s2})
-            series->resize(c.pantographs[p].stages.size());
     }
 
     // Static vertical position of each support, for the uplift.
@@ -332,29 +435,35 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         for (std::size_t p = 0; p < np; ++p) {
             PantographRecord& rec = res.pantographs[p];
             const contact::ContactResult& cres = contact_res[p];
-            rec.time_s.push_back(ps[p].t);
-            rec.position_m.push_back(pantos[p].position(ps[p].t));
+            const cosim::PantographOutput& o = side->output(p);
+            rec.time_s.push_back(o.strip.time_s);
+            rec.position_m.push_back(o.base_position_m);
             rec.force_N.push_back(cres.force_N);
-            rec.lateral_on_strip_m.push_back(cres.lambda_m - 0.5 * pantos[p].strip_length());
+            rec.lateral_on_strip_m.push_back(cres.lambda_m - 0.5 * c.pantographs[p].strip_length);
             rec.contact_point_W.push_back({cres.p_wire_W.x(), cres.p_wire_W.y(), cres.p_wire_W.z()});
-            rec.head_height_m.push_back(pantos[p].roof_height() + ps[p].z[ps[p].z.size() - 1]);
-            for (Eigen::Index i = 0; i < ps[p].z.size(); ++i) {
-                const auto ui = static_cast<std::size_t>(i);
-                rec.stage_height_m[ui].push_back(ps[p].z[i]);
-                rec.stage_velocity_m_s[ui].push_back(ps[p].zd[i]);
-                rec.stage_acceleration_m_s2[ui].push_back(ps[p].zdd[i]);
+            rec.head_height_m.push_back(c.pantographs[p].roof_height + o.head_height_m);
+            for (std::size_t i = 0; i < rec.stage_height_m.size(); ++i) {
+                rec.stage_height_m[i].push_back(o.stage_height_m[i]);
+                rec.stage_velocity_m_s[i].push_back(o.stage_velocity_m_s[i]);
+                rec.stage_acceleration_m_s2[i].push_back(o.stage_acceleration_m_s2[i]);
             }
         }
     };
+    side->start(load);
+    for (std::size_t p = 0; p < np; ++p)
+        for (auto* series : {&res.pantographs[p].stage_height_m, &res.pantographs[p].stage_velocity_m_s,
+                             &res.pantographs[p].stage_acceleration_m_s2})
+            series->resize(static_cast<std::size_t>(side->output(p).stages));
     // Contact at the static start, for the first record.
     for (std::size_t p = 0; p < np; ++p)
-        contact_res[p] = wire.evaluate(state.d, state.v, to_strip(pantos[p].strip(ps[p])), memory[p]);
+        contact_res[p] = wire.evaluate(state.d, state.v, to_strip(side->output(p).strip), memory[p]);
     record(0, state);
+    committed_load = load;
     const long progress_every = std::max(1L, nsteps / 200);
     for (long step = 1; step <= nsteps; ++step) {
         if (const int sig = stop_signal()) {
             res.stop_reason = fmt::format("interrupted by {} at t = {:.4f} s (pantograph at s = {:.2f} m)",
-                                          sig == SIGINT ? "SIGINT" : "SIGTERM", state.t, pantos[0].position(state.t));
+                                          sig == SIGINT ? "SIGINT" : "SIGTERM", state.t, side->output(0).base_position_m);
             res.interrupted_by = sig;
             break;
         }
@@ -377,6 +486,7 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         }
         nm.solve_base(cur);  // the linear part: a0, with no nonlinear force
         a0 = cur.a;
+        side->begin_step(nm.next_time(), committed_load);  // co-simulation: the MB side leads (§8.3)
         for (Active& c : active) c.slot = influence.slot(c.key, step);  // re-fetch: a slot may have been reused
         int it = 1;
         bool converged = false;
@@ -388,8 +498,8 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
             refresh();
             wanted.clear();
             for (std::size_t p = 0; p < np; ++p) {
-                pantos[p].step(ps[p], load[p], ps_trial[p]);
-                const contact::StripState strip = to_strip(pantos[p].strip(ps_trial[p]));
+                const cosim::StripKinematics trial = side->trial_strip(p, load[p]);
+                const contact::StripState strip = to_strip(trial);
                 contact_res[p] = wire.evaluate(cur.d, cur.v, strip, memory[p]);
                 if (contact_res[p].element_found && std::abs(contact_res[p].element - memory[p].last_element) > 2) {
                     add_window(contact_res[p].element);  // moved beyond the refreshed window: refresh and redo
@@ -401,14 +511,14 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
                     res.stop_reason = fmt::format(
                         "lost contact search for pantograph '{}' at t = {:.4f} s, s = {:.2f} m: the contact wire is not "
                         "above its strip (stagger larger than half the strip length, or the run left the catenary)",
-                        pantos[p].name(), ps_trial[p].t, pantos[p].position(ps_trial[p].t));
+                        c.pantographs[p].name, trial.time_s, side->output(p).base_position_m + V * dt);
                     break;
                 }
                 for (int k = 0; k < 12; ++k) {
                     const int a = contact_res[p].dofs[static_cast<std::size_t>(k)];
                     if (a >= 0 && contact_res[p].nodal_forces[k] != 0.0) wanted.emplace_back(a, contact_res[p].nodal_forces[k]);
                 }
-                load[p] = to_load(contact_res[p], strip.n_W, ps_trial[p].t);
+                load[p] = to_load(contact_res[p], strip.n_W, trial.time_s);
             }
             if (!res.stop_reason.empty()) break;
             for (std::size_t b = 0; b < slack.size(); ++b) {
@@ -467,14 +577,13 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
             res.stop_reason = fmt::format(
                 "the catenary state diverged at t = {:.4f} s (pantograph at s = {:.2f} m): displacements are not finite "
                 "or exceed 10 m. Try a smaller time step, check the tensions and the contact stiffness",
-                cur.t, pantos[0].position(cur.t));
+                cur.t, side->output(0).base_position_m);
             break;
         }
         std::swap(state, cur);
-        for (std::size_t p = 0; p < np; ++p) {
-            std::swap(ps[p], ps_trial[p]);
-            contact::WireContact::commit(contact_res[p], memory[p]);
-        }
+        for (std::size_t p = 0; p < np; ++p) contact::WireContact::commit(contact_res[p], memory[p]);
+        side->commit();
+        committed_load = load;
         for (std::size_t k = 0; k < res.supports.size(); ++k) {
             const double up = support_normal[k].dot(fem::node_translation(sys, state.d, cat.cw_support_nodes[k])) -
                               support_static[k];
@@ -487,12 +596,29 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
         ++res.stats.steps;
         if (progress && (step % progress_every == 0 || step == nsteps)) progress(V * state.t, distance);
     }
+    side->finish();
     res.complete = res.stop_reason.empty();
     res.stats.solves = nm.solves();
     res.stats.influence_columns = influence.computed();
     res.stats.simulated_s = state.t;
     res.stats.wall_s = std::chrono::duration<double>(clock::now() - wall0).count();
     return res;
+}
+}  // namespace
+
+double equilibrium_head_height(const Case& c, const PantographConfig& pc, double contact_wire_radius_m) {
+    return c.catenary.contact_wire_height - pc.roof_height - contact_wire_radius_m +
+           static_penetration(contact_law(c.contact), pc.static_force);
+}
+
+RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
+                                  const ProgressFn& progress) {
+    return run_with(c, track, cat, nullptr, progress);
+}
+
+RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
+                                  cosim::MbSubsystem& mb, const ProgressFn& progress) {
+    return run_with(c, track, cat, &mb, progress);
 }
 
 }  // namespace railcosim::models

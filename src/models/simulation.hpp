@@ -22,6 +22,7 @@
 
 #include "core/case.hpp"
 #include "core/records.hpp"
+#include "cosim/protocol.hpp"
 #include "models/catenary.hpp"
 
 namespace railcosim::models {
@@ -58,7 +59,17 @@ using ProgressFn = std::function<void(double done_m, double total_m)>;
 // docs/convergence.md.
 double default_time_step(const Case& c);
 
+// Monolithic: the lumped pantographs solved together with the catenary (the reference solution).
 RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
                                   const ProgressFn& progress = {});
+// Co-simulated: the pantographs live on an MB subsystem (in this process or a proxy for another),
+// driven by the protocol of cosim/protocol.hpp; everything else is the same run.
+RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
+                                  cosim::MbSubsystem& mb, const ProgressFn& progress = {});
+
+// Strip height above the base at which pantograph pc is in equilibrium with a contact force equal
+// to its static uplift, the contact wire at its design height (the penetration of the contact law
+// included).
+double equilibrium_head_height(const Case& c, const PantographConfig& pc, double contact_wire_radius_m);
 
 }  // namespace railcosim::models

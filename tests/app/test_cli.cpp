@@ -136,8 +136,9 @@ void interrupt_run(const char* signal, int expected_status) {
     EXPECT_NE(j["stop_reason"].get<std::string>().find(std::string("SIG") + signal), std::string::npos);
     EXPECT_TRUE(std::filesystem::exists(dir + "/contact_force_reference.csv")) << signal;
     // Stopped before the analysis window: nothing is assessed, and nothing passes.
-    if (j["pantographs"][0]["samples"].get<long>() == 0)
+    if (j["pantographs"][0]["samples"].get<long>() == 0) {
         EXPECT_FALSE(j["pantographs"][0]["en50367"]["pass"].get<bool>()) << signal;
+    }
     for (const auto& e : std::filesystem::directory_iterator(dir))
         EXPECT_EQ(e.path().filename().string().find(".tmp"), std::string::npos) << e.path();
 }
