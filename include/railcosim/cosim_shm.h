@@ -80,8 +80,10 @@ extern "C" {
 #define RCOSIM_STATUS_FINISHED 2u /* stopped normally; sends nothing more */
 #define RCOSIM_STATUS_FAILED 3u   /* stopped on an error; message[side] says why */
 
-/* The attached word (handshake): the creator leaves it 0; the peer sets it to 1 with a
- * compare-and-swap 0 → 1 (so a second peer is refused), after writing peer_pid and its status. */
+/* The attached word (handshake): the creator leaves it 0; the peer claims the region with a
+ * compare-and-swap 0 → 1 (so a second peer is refused), then store-releases peer_pid and
+ * status[RCOSIM_SIDE_MB] = RUNNING and wakes futex waiters on the attached word. A peer status
+ * still NONE after the attach counts as running. */
 #define RCOSIM_ATTACH_WAITING 0u
 #define RCOSIM_ATTACH_DONE 1u
 
