@@ -1,6 +1,7 @@
 // Shared-memory channel (see shm_channel.hpp and docs/cosim-shm.md).
 #include "cosim/shm_channel.hpp"
 
+#include <dirent.h>
 #include <fcntl.h>
 #include <linux/futex.h>
 #include <signal.h>
@@ -18,6 +19,7 @@
 #include <climits>
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <utility>
 
@@ -156,6 +158,24 @@ bool is_valid_shm_name(std::string_view name) {
     for (char c : hex)
         if (!((c >= '0' && c <= '9') || (c >= 'a' && c <= 'f'))) return false;
     return true;
+}
+
+std::size_t remove_stale_segments() {
+    std::size_t removed = 0;
+    DIR* dir = opendir("/dev/shm");
+    if (!dir) return 0;
+    while (dirent* e = readdir(dir)) {
+        const std::string name = std::string("/") + e->d_name;
+        if (!is_valid_shm_name(name)) continue;
+        const long pid = std::strtol(name.c_str() + std::strlen(RCOSIM_SHM_NAME_PREFIX), nullptr, 10);
+        struct stat st{};
+        if (fstatat(dirfd(dir), e->d_name, &st, AT_SYMLINK_NOFOLLOW) != 0 || st.st_uid != geteuid()) continue;
+        if (pid > 0 && pid <= INT_MAX && kill(static_cast<pid_t>(pid), 0) != 0 && errno == ESRCH &&
+            shm_unlink(name.c_str()) == 0)
+            ++removed;
+    }
+    closedir(dir);
+    return removed;
 }
 
 // ---- creation and opening ------------------------------------------------------------------------
@@ -470,6 +490,8 @@ void ShmChannel::wait_for(std::uint32_t* w, std::uint32_t want, Wait what_kind, 
     const unsigned peer = creator_ ? RCOSIM_SIDE_MB : RCOSIM_SIDE_FE;
     LivenessCheck fallback;
     const LivenessCheck& alive = liveness_ ? liveness_ : (fallback = liveness::process());
+    const auto poll = std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(options_.poll_s));
+    auto last_live = Clock::now();
     for (;;) {
         const std::uint32_t seen = flag.load(std::memory_order_acquire);
         if (seen == want) return;
@@ -480,7 +502,11 @@ void ShmChannel::wait_for(std::uint32_t* w, std::uint32_t want, Wait what_kind, 
                 fail_with_peer_state(ps, describe_wait(what_kind).c_str());
             }
         }
-        if (const pid_t pid = watched_pid(); pid > 0) {
+        // Liveness costs a system call or two: not before the first sleep (the usual wait ends
+        // there), then once per poll slice.
+        const auto now = Clock::now();
+        if (const pid_t pid = watched_pid(); pid > 0 && now - last_live >= poll) {
+            last_live = now;
             if (std::string how = alive(pid); !how.empty()) {
                 if (flag.load(std::memory_order_acquire) == want) return;
                 fail(ShmError::Kind::peer_died, name_,
@@ -488,7 +514,7 @@ void ShmChannel::wait_for(std::uint32_t* w, std::uint32_t want, Wait what_kind, 
                          ") while the " + self_side() + " side was waiting for " + describe_wait(what_kind));
             }
         }
-        const double elapsed = std::chrono::duration<double>(Clock::now() - t0).count();
+        const double elapsed = std::chrono::duration<double>(now - t0).count();
         if (elapsed >= limit_s) {
             const pid_t pid = watched_pid();
             char secs[32];

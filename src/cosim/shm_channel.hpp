@@ -23,7 +23,7 @@
 // Clean-up: the peer removes the name (shm_unlink) as soon as it has attached, the creator as soon
 // as it sees the attach, on an attach timeout, and in its destructor; so no segment outlives the
 // handshake or a creator that stops. Only a creator killed by SIGKILL before any peer attached
-// leaves its segment behind (nothing can run at that point).
+// leaves its segment behind (nothing can run at that point); remove_stale_segments() sweeps those.
 //
 // A channel is used by one thread of each side; it is not thread-safe.
 #pragma once
@@ -68,7 +68,7 @@ private:
 struct ShmOptions {
     double timeout_s = 30.0;         // give up when one wait makes no progress for this long
     double attach_timeout_s = 30.0;  // creator: how long the peer may take to attach
-    double spin_s = 30e-6;           // busy-wait (with a pause instruction) before sleeping
+    double spin_s = 50e-6;           // busy-wait (with a pause instruction) before sleeping
     double poll_s = 0.05;            // futex sleep slice; status and liveness checked per slice
 };
 
@@ -186,5 +186,11 @@ private:
 
 // True if name has the form "/railcosim-<pid>-<32 lowercase hex digits>".
 bool is_valid_shm_name(std::string_view name);
+
+// Removes railcosim segments in /dev/shm that belong to this user and whose creator process no
+// longer exists (left by a creator killed with SIGKILL before a peer attached, the one case the
+// channel cannot clean up itself). Returns how many were removed. Not called automatically: a
+// creator in another pid namespace sharing /dev/shm would look dead from here.
+std::size_t remove_stale_segments();
 
 }  // namespace railcosim::cosim

@@ -221,43 +221,48 @@ TEST(ShmChannel, RoundTripTenThousandRecordsBitForBit) {
     EXPECT_TRUE(leftovers(getpid()).empty());
 }
 
-// Each side computes for a while between exchanges, as in a run (~0.3 ms per side per step), so the
-// waiting side goes past its spin into the futex: the per-step overhead is what a run pays.
+// Each side computes for a while between exchanges, as in a run (~0.3 ms per side per step), so with
+// the default spin the waiting side sleeps in the futex: the per-step overhead is what a run pays.
+// Printed for the default spin and for a spin longer than the peer's step (dedicated cores).
 TEST(ShmChannel, LatencyWithComputeBetweenStepsIsPrinted) {
-    constexpr int N = 400;
+    constexpr int N = 200;
     constexpr double work_s = 300e-6;
     auto busy = [](double s) {
         const auto t0 = Clock::now();
         volatile double x = 0;
         while (seconds_since(t0) < s) x = x + 1.0;
     };
-    ShmChannel fe = ShmChannel::create(1, 64, 64);
-    const std::string name = fe.name();
-    const pid_t child = fork_child([&] {
-        ShmChannel mb = ShmChannel::open(name, 1, 64, 64);
-        char buf[64];
+    for (const double spin_s : {ShmOptions{}.spin_s, 2e-3}) {
+        ShmOptions opt;
+        opt.spin_s = spin_s;
+        ShmChannel fe = ShmChannel::create(1, 64, 64, opt);
+        const std::string name = fe.name();
+        const pid_t child = fork_child([&] {
+            ShmChannel mb = ShmChannel::open(name, 1, 64, 64, opt);
+            char buf[64];
+            for (int i = 0; i < N; ++i) {
+                const double t = mb.receive(buf);
+                busy(work_s);
+                mb.send(buf, t);
+            }
+            mb.mark_finished();
+            return 0;
+        });
+        fe.wait_attached();
+        char buf[64] = {};
+        const auto t0 = Clock::now();
         for (int i = 0; i < N; ++i) {
-            const double t = mb.receive(buf);
             busy(work_s);
-            mb.send(buf, t);
+            fe.send(buf, i);
+            fe.receive(buf);
         }
-        mb.mark_finished();
-        return 0;
-    });
-    fe.wait_attached();
-    char buf[64] = {};
-    const auto t0 = Clock::now();
-    for (int i = 0; i < N; ++i) {
-        busy(work_s);
-        fe.send(buf, i);
-        fe.receive(buf);
+        const double total = seconds_since(t0);
+        EXPECT_EQ(wait_exit(child), 0);
+        const double overhead_us = (total / N - 2 * work_s) * 1e6;
+        std::printf("[ShmLatency] spin %.0f us, %.0f us of work per side and step: %.1f us per step, exchange "
+                    "overhead %.1f us per step (two hand-overs, %.1f%% of the work)\n",
+                    spin_s * 1e6, work_s * 1e6, total / N * 1e6, overhead_us, 100.0 * overhead_us / (2 * work_s * 1e6));
     }
-    const double total = seconds_since(t0);
-    EXPECT_EQ(wait_exit(child), 0);
-    const double overhead_us = (total / N - 2 * work_s) * 1e6;
-    std::printf("[ShmLatency] with %.0f us of work per side and step: %.1f us per step, of which exchange overhead "
-                "%.1f us per round trip (%.1f%% of the step)\n",
-                work_s * 1e6, total / N * 1e6, overhead_us, 100.0 * overhead_us / (2 * work_s * 1e6));
 }
 
 TEST(ShmChannel, TwoChannelsAtOnceDoNotInterfere) {
@@ -439,6 +444,19 @@ TEST(ShmChannel, SegmentOpenToOthersIsRefused) {
     shm_unlink(name.c_str());
     EXPECT_NE(e.find("mode 0644"), std::string::npos) << e;
     EXPECT_NE(e.find("0600"), std::string::npos) << e;
+}
+
+TEST(ShmChannel, StaleSegmentOfADeadCreatorIsSwept) {
+    const pid_t dead = fork_child([] { return 0; });
+    ASSERT_EQ(wait_exit(dead), 0);
+    const std::string stale = "/railcosim-" + std::to_string(dead) + "-0123456789abcdef0123456789abcdef";
+    int fd = shm_open(stale.c_str(), O_CREAT | O_EXCL | O_RDWR, 0600);
+    ASSERT_GE(fd, 0);
+    close(fd);
+    ShmChannel live = ShmChannel::create(1, 8, 8);  // a live creator's segment stays
+    EXPECT_GE(remove_stale_segments(), 1u);
+    EXPECT_FALSE(segment_exists(stale));
+    EXPECT_TRUE(segment_exists(live.name()));
 }
 
 TEST(ShmChannel, AttachTimeoutRemovesTheSegment) {
