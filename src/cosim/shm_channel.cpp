@@ -10,6 +10,7 @@
 #include <sys/stat.h>
 #include <sys/syscall.h>
 #include <sys/wait.h>
+#include <sched.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -479,11 +480,31 @@ void ShmChannel::wait_for(std::uint32_t* w, std::uint32_t want, Wait what_kind, 
     if (flag.load(std::memory_order_acquire) == want) return;
 
     const auto t0 = Clock::now();
-    const auto spin_end = t0 + std::chrono::duration<double>(options_.spin_s);
+    // Record how long waits of this kind take, so the next spin can cover a typical one.
+    double* mean = what_kind == Wait::attach ? nullptr : &mean_wait_s_[what_kind == Wait::send ? 0 : 1];
+    struct Track {
+        double* mean;
+        Clock::time_point t0;
+        ~Track() {
+            if (mean) *mean += 0.125 * (std::chrono::duration<double>(Clock::now() - t0).count() - *mean);
+        }
+    } track{mean, t0};
+    double spin_s = options_.spin_s;
+    if (mean && *mean > 0.0 && *mean < options_.adaptive_spin_max_s)
+        spin_s = std::max(spin_s, std::min(1.5 * *mean, options_.adaptive_spin_max_s));
+    const auto spin_end = t0 + std::chrono::duration<double>(spin_s);
+    auto next_yield = t0 + std::chrono::duration<double>(std::max(options_.spin_s, 20e-6));
     for (unsigned n = 1;; ++n) {
         cpu_pause();
         if (flag.load(std::memory_order_acquire) == want) return;
-        if ((n & 31u) == 0 && Clock::now() >= spin_end) break;
+        if ((n & 31u) == 0) {
+            const auto now = Clock::now();
+            if (now >= spin_end) break;
+            if (now >= next_yield) {  // a long spin: let a peer that shares this CPU run
+                sched_yield();
+                next_yield = now + std::chrono::microseconds(20);
+            }
+        }
     }
 
     const double limit_s = attach_wait ? options_.attach_timeout_s : options_.timeout_s;

@@ -69,6 +69,12 @@ struct ShmOptions {
     double timeout_s = 30.0;         // give up when one wait makes no progress for this long
     double attach_timeout_s = 30.0;  // creator: how long the peer may take to attach
     double spin_s = 50e-6;           // busy-wait (with a pause instruction) before sleeping
+    // Adaptive spin: when this side's recent waits of the same kind (send / receive) were shorter
+    // than this, it spins up to 1.5 × their running mean instead of spin_s, yielding the CPU
+    // every ~20 µs. In a run the waits are the peer's step (~0.3 ms): the hand-over then costs
+    // ~1 µs instead of a futex wake-up (~40 µs). 0 disables; waits longer than this (a slow or
+    // descheduled peer) fall back to spin_s by themselves.
+    double adaptive_spin_max_s = 1e-3;
     double poll_s = 0.05;            // futex sleep slice; status and liveness checked per slice
 };
 
@@ -179,6 +185,7 @@ private:
     std::uint32_t items_ = 0;
     std::size_t send_bytes_ = 0, receive_bytes_ = 0;
     std::uint64_t sent_ = 0, received_ = 0;
+    double mean_wait_s_[2] = {0.0, 0.0};  // running mean of send / receive wait durations
     pid_t expected_peer_ = 0;
     LivenessCheck liveness_;
     ShmOptions options_;
