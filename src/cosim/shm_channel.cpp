@@ -371,6 +371,8 @@ ShmChannel& ShmChannel::operator=(ShmChannel&& o) noexcept {
     receive_bytes_ = o.receive_bytes_;
     sent_ = o.sent_;
     received_ = o.received_;
+    mean_wait_s_[0] = o.mean_wait_s_[0];
+    mean_wait_s_[1] = o.mean_wait_s_[1];
     expected_peer_ = o.expected_peer_;
     liveness_ = std::move(o.liveness_);
     options_ = o.options_;
@@ -390,7 +392,9 @@ void ShmChannel::close_() noexcept {
     if (header_) {
         const unsigned self = creator_ ? RCOSIM_SIDE_FE : RCOSIM_SIDE_MB;
         const std::uint32_t st = word(header_->status[self]).load(std::memory_order_acquire);
-        if (attached_ && (st == RCOSIM_STATUS_RUNNING || st == RCOSIM_STATUS_NONE))
+        const bool peer_there =
+            attached_ || word(header_->attached).load(std::memory_order_acquire) == RCOSIM_ATTACH_DONE;
+        if (peer_there && (st == RCOSIM_STATUS_RUNNING || st == RCOSIM_STATUS_NONE))
             set_status(RCOSIM_STATUS_FAILED, "the " + self_side() + " side closed the channel without finishing");
         munmap(header_, region_bytes_);
         header_ = nullptr;

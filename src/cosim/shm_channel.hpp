@@ -16,7 +16,8 @@
 //   ch.mark_finished();                              ch.mark_finished();
 //
 // Every wait (for the peer to attach, for the own turn to write, for the incoming record) spins
-// for ShmOptions::spin_s, then sleeps on the futex in slices of ShmOptions::poll_s; each slice
+// for ShmOptions::spin_s (longer, up to adaptive_spin_max_s, when recent waits were that short),
+// then sleeps on the futex in slices of ShmOptions::poll_s; each slice
 // checks the peer's status word (failed/finished) and its liveness, and the wait gives up after
 // ShmOptions::timeout_s without progress. Nothing ever waits forever. All errors are ShmError.
 //
