@@ -42,11 +42,11 @@ struct PantographOutput {
     double stage_acceleration_m_s2[kMaxRecordedStages]{};
 };
 
-enum class Command : std::uint32_t { Describe = 1, Start = 2, Step = 3, Finish = 4 };
+enum class Request : std::uint32_t { Describe = 1, Start = 2, Step = 3, Finish = 4 };
 
 // FE → MB: the command, the target time and, per pantograph, the FE outputs (ContactLoad).
 struct FeRequestHeader {
-    std::uint32_t command = 0;   // Command
+    std::uint32_t request = 0;   // Request
     std::uint32_t count = 0;     // number of ContactLoad records that follow
     double t_next_s = 0.0;       // Step: the FE time the MB side must reach; Start: t0
 };
