@@ -1,0 +1,216 @@
+#include "mbs/integrator.hpp"
+
+#include "core/error.hpp"
+
+#include <cvode/cvode.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
+#include <sundials/sundials_context.h>
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+namespace railcosim::mbs {
+
+namespace {
+struct CtxDel {
+    void operator()(SUNContext c) const { SUNContext_Free(&c); }
+};
+struct VecDel {
+    void operator()(N_Vector v) const { N_VDestroy(v); }
+};
+struct MatDel {
+    void operator()(SUNMatrix m) const { SUNMatDestroy(m); }
+};
+struct LsDel {
+    void operator()(SUNLinearSolver l) const { SUNLinSolFree(l); }
+};
+struct CvDel {
+    void operator()(void* m) const { CVodeFree(&m); }
+};
+}  // namespace
+
+struct MbIntegrator::Impl {
+    // Declaration order = reverse destruction order: the CVODE memory goes first, the context last.
+    std::unique_ptr<std::remove_pointer_t<SUNContext>, CtxDel> ctx;
+    std::unique_ptr<std::remove_pointer_t<N_Vector>, VecDel> y, atol;
+    std::unique_ptr<std::remove_pointer_t<SUNMatrix>, MatDel> A;
+    std::unique_ptr<std::remove_pointer_t<SUNLinearSolver>, LsDel> ls;
+    std::unique_ptr<void, CvDel> cvode;
+
+    const MbIntegrator* owner = nullptr;
+    MbModel::Workspace ws;
+    MbState s;              // scratch state for the RHS
+    Eigen::VectorXd vdot;
+    std::exception_ptr error;  // exception thrown inside the RHS, rethrown after CVode returns
+
+    static int rhs(sunrealtype t, N_Vector y, N_Vector ydot, void* user) {
+        auto* self = static_cast<Impl*>(user);
+        try {
+            self->eval(t, N_VGetArrayPointer(y), N_VGetArrayPointer(ydot));
+            return 0;
+        } catch (...) {
+            self->error = std::current_exception();
+            return -1;  // unrecoverable
+        }
+    }
+
+    void eval(double t, const double* y, double* yd) {
+        const MbModel& m = owner->model_;
+        const int nb = m.num_bodies();
+        owner->to_state(y, t, s);
+        for (int k = 0; k < 13 * nb; ++k)
+            if (!std::isfinite(y[k])) throw NumericalError(fmt::format("mbs: non-finite state at t = {:g} s", t));
+        m.accelerations(s, owner->wrench_, owner->opt_.baumgarte_alpha, owner->opt_.baumgarte_beta, ws, vdot);
+        const double kp = owner->opt_.euler_norm_gain;
+        for (int i = 0; i < nb; ++i) {
+            const double e0 = y[7 * i + 3], e1 = y[7 * i + 4], e2 = y[7 * i + 5], e3 = y[7 * i + 6];
+            const double* v = y + 7 * nb + 6 * i;
+            const double w1 = v[3], w2 = v[4], w3 = v[5];
+            double* qd = yd + 7 * i;
+            qd[0] = v[0];
+            qd[1] = v[1];
+            qd[2] = v[2];
+            // ṗ = ½ Lᵀ ω',  L = [−e, −ẽ + e0 I]  (Nikravesh Eq. 6.104)
+            const double fb = kp * (e0 * e0 + e1 * e1 + e2 * e2 + e3 * e3 - 1.0);
+            qd[3] = 0.5 * (-e1 * w1 - e2 * w2 - e3 * w3) - fb * e0;
+            qd[4] = 0.5 * (e0 * w1 - e3 * w2 + e2 * w3) - fb * e1;
+            qd[5] = 0.5 * (e3 * w1 + e0 * w2 - e1 * w3) - fb * e2;
+            qd[6] = 0.5 * (-e2 * w1 + e1 * w2 + e0 * w3) - fb * e3;
+        }
+        for (int k = 0; k < 6 * nb; ++k) yd[7 * nb + k] = vdot[k];
+    }
+};
+
+void MbIntegrator::to_state(const double* y, double t, MbState& s) const {
+    const int nb = model_.num_bodies();
+    s.t = t;
+    s.q = Eigen::Map<const Eigen::VectorXd>(y, 7 * nb);
+    s.v = Eigen::Map<const Eigen::VectorXd>(y + 7 * nb, 6 * nb);
+}
+
+void MbIntegrator::check(int flag, const char* what, double t) const {
+    if (flag >= 0) return;
+    if (impl_ && impl_->error) {
+        std::exception_ptr e = impl_->error;
+        impl_->error = nullptr;
+        std::rethrow_exception(e);
+    }
+    throw NumericalError(fmt::format("mbs: CVODE {} failed with {} at t = {:.9g} s", what, CVodeGetReturnFlagName(flag), t));
+}
+
+namespace {
+void load(N_Vector y, const MbState& s) {
+    double* d = N_VGetArrayPointer(y);
+    const auto nq = s.q.size();
+    for (Eigen::Index k = 0; k < nq; ++k) d[k] = s.q[k];
+    for (Eigen::Index k = 0; k < s.v.size(); ++k) d[nq + k] = s.v[k];
+}
+}  // namespace
+
+MbIntegrator::MbIntegrator(const MbModel& model, MbState initial, Options options, WrenchFn wrench)
+    : model_(model), opt_(options), wrench_(std::move(wrench)), impl_(std::make_unique<Impl>()) {
+    const int nb = model_.num_bodies();
+    if (nb == 0) throw InputError("mbs integrator", 0, "", "the model has no bodies");
+    if (initial.q.size() != 7 * nb || initial.v.size() != 6 * nb)
+        throw InputError("mbs integrator", 0, "initial state",
+                         fmt::format("expected q of size {} and v of size {}, got {} and {}", 7 * nb, 6 * nb,
+                                     initial.q.size(), initial.v.size()));
+    if (!(opt_.rtol > 0.0) || !(opt_.atol_position > 0.0) || !(opt_.atol_velocity > 0.0) || opt_.max_step < 0.0)
+        throw InputError("mbs integrator", 0, "options", "tolerances must be positive and max_step ≥ 0");
+    if (opt_.assemble_initial) model_.assemble(initial);
+    Impl& im = *impl_;
+    im.owner = this;
+    im.ws = model_.make_workspace();
+    im.s = initial;
+    im.vdot.resize(6 * nb);
+    t_last_ = initial.t;
+
+    SUNContext ctx = nullptr;
+    if (SUNContext_Create(nullptr, &ctx) != 0) throw NumericalError("mbs: SUNContext_Create failed");
+    im.ctx.reset(ctx);
+    const sunindextype n = 13 * nb;
+    im.y.reset(N_VNew_Serial(n, ctx));
+    im.atol.reset(N_VNew_Serial(n, ctx));
+    if (!im.y || !im.atol) throw NumericalError("mbs: N_VNew_Serial failed");
+    load(im.y.get(), initial);
+    double* at = N_VGetArrayPointer(im.atol.get());
+    for (int k = 0; k < n; ++k) at[k] = k < 7 * nb ? opt_.atol_position : opt_.atol_velocity;
+
+    im.cvode.reset(CVodeCreate(CV_BDF, ctx));
+    if (!im.cvode) throw NumericalError("mbs: CVodeCreate failed");
+    void* cv = im.cvode.get();
+    check(CVodeInit(cv, &Impl::rhs, initial.t, im.y.get()), "CVodeInit", initial.t);
+    check(CVodeSetUserData(cv, &im), "CVodeSetUserData", initial.t);
+    check(CVodeSVtolerances(cv, opt_.rtol, im.atol.get()), "CVodeSVtolerances", initial.t);
+    im.A.reset(SUNDenseMatrix(n, n, ctx));
+    im.ls.reset(SUNLinSol_Dense(im.y.get(), im.A.get(), ctx));
+    if (!im.A || !im.ls) throw NumericalError("mbs: dense matrix / linear solver creation failed");
+    check(CVodeSetLinearSolver(cv, im.ls.get(), im.A.get()), "CVodeSetLinearSolver", initial.t);
+    check(CVodeSetMaxOrd(cv, opt_.max_order), "CVodeSetMaxOrd", initial.t);
+    check(CVodeSetMaxNumSteps(cv, opt_.max_steps_per_call), "CVodeSetMaxNumSteps", initial.t);
+    if (opt_.max_step > 0.0) check(CVodeSetMaxStep(cv, opt_.max_step), "CVodeSetMaxStep", initial.t);
+    if (opt_.initial_step > 0.0) check(CVodeSetInitStep(cv, opt_.initial_step), "CVodeSetInitStep", initial.t);
+}
+
+MbIntegrator::~MbIntegrator() = default;
+
+void MbIntegrator::reset(const MbState& s) {
+    const int nb = model_.num_bodies();
+    if (s.q.size() != 7 * nb || s.v.size() != 6 * nb) throw InputError("mbs integrator", 0, "reset", "state size mismatch");
+    const Stats before = stats();
+    base_ = before;
+    load(impl_->y.get(), s);
+    check(CVodeReInit(impl_->cvode.get(), s.t, impl_->y.get()), "CVodeReInit", s.t);
+    t_last_ = s.t;
+}
+
+void MbIntegrator::advance_to(double t_out, MbState& out) {
+    if (!(t_out >= t_last_))
+        throw NumericalError(fmt::format("mbs: advance_to({:.9g} s) is before the last output time {:.9g} s", t_out, t_last_));
+    void* cv = impl_->cvode.get();
+    N_Vector y = impl_->y.get();
+    if (t_out > t_last_) {
+        double tret = t_last_;
+        const int flag = CVode(cv, t_out, y, &tret, CV_NORMAL);
+        check(flag, "CVode", tret);
+    }
+    to_state(N_VGetArrayPointer(y), t_out, out);
+    t_last_ = t_out;
+    if (model_.num_constraints() > 0 && model_.position_violation(out) > opt_.projection_threshold) {
+        model_.assemble(out);
+        const Stats before = stats();
+        base_.steps = before.steps;
+        base_.rhs_evals = before.rhs_evals;
+        base_.jac_evals = before.jac_evals;
+        base_.nonlinear_iters = before.nonlinear_iters;
+        base_.error_test_fails = before.error_test_fails;
+        load(y, out);
+        check(CVodeReInit(cv, t_out, y), "CVodeReInit", t_out);
+        ++projections_;
+    }
+}
+
+MbIntegrator::Stats MbIntegrator::stats() const {
+    Stats st;
+    void* cv = impl_->cvode.get();
+    CVodeGetNumSteps(cv, &st.steps);
+    CVodeGetNumRhsEvals(cv, &st.rhs_evals);
+    CVodeGetNumJacEvals(cv, &st.jac_evals);
+    CVodeGetNumNonlinSolvIters(cv, &st.nonlinear_iters);
+    CVodeGetNumErrTestFails(cv, &st.error_test_fails);
+    CVodeGetLastOrder(cv, &st.last_order);
+    CVodeGetLastStep(cv, &st.last_step);
+    CVodeGetCurrentTime(cv, &st.current_time);
+    st.steps += base_.steps;
+    st.rhs_evals += base_.rhs_evals;
+    st.jac_evals += base_.jac_evals;
+    st.nonlinear_iters += base_.nonlinear_iters;
+    st.error_test_fails += base_.error_test_fails;
+    st.projections = projections_;
+    return st;
+}
+
+}  // namespace railcosim::mbs

@@ -1,0 +1,94 @@
+// Time integration of an MbModel with SUNDIALS CVODE (thesis §6.3, §8.3): variable-step,
+// variable-order (≤ 5) BDF with a Newton iteration on a dense linear solver (difference-quotient
+// Jacobian). State vector y = [q (7 nb); v (6 nb)] (MbState layout, SI units), right-hand side
+//   ṙ = ṙ,  ṗ = ½ Lᵀ(p) ω' − k_p (pᵀp − 1) p,  v̇ from the Baumgarte-stabilised Eq. 6.8
+// (see model.hpp).
+//
+// In/out rules:
+//  * advance_to(t_out, out): CVode(..., CV_NORMAL). CVODE steps past t_out with its own step
+//    size (≤ max_step) and returns the dense-output interpolant at t_out — the MB side of the
+//    thesis §8.3 co-simulation scheme. t_out must be ≥ the last output time.
+//  * The wrench callback is called at every right-hand-side evaluation (any t in the current
+//    step, also trial states of the Newton iteration); it must be a pure function of (t, state).
+//  * After each output, if ‖Φ‖ > projection_threshold the output state is projected onto Φ = 0
+//    and Φ_q v = ν (MbModel::assemble) and CVODE is re-initialised there (CVodeReInit); the
+//    returned state is the projected one. stats().projections counts these.
+//  * CVODE failures (flag < 0) and failures inside the right-hand side are NumericalError with
+//    the CVODE flag name and the time.
+#pragma once
+
+#include "mbs/model.hpp"
+
+#include <exception>
+#include <memory>
+
+namespace railcosim::mbs {
+
+struct MbIntegratorOptions {
+    double rtol = 1e-8;
+    double atol_position = 1e-10;   // on r (m) and p (1)
+    double atol_velocity = 1e-8;    // on ṙ (m/s) and ω' (rad/s)
+    double max_step = 0.0;          // s, hmax; 0 = no limit (the co-simulation sets the FE step)
+    double initial_step = 0.0;      // s; 0 = CVODE's estimate
+    int max_order = 5;
+    long max_steps_per_call = 1000000;
+    // Baumgarte (Eq. 15.10): Φ̈ + 2αΦ̇ + β²Φ = 0 for the violation. α = β gives critical
+    // damping with time constant 1/β = 0.1 s: fast against drift accumulated over a run,
+    // slow against the step sizes (1e-4…1e-2 s) so the feedback adds no stiffness of its own,
+    // and its effect on the physics is nil while Φ = 0 (it acts on the violation only).
+    double baumgarte_alpha = 10.0;  // 1/s
+    double baumgarte_beta = 10.0;   // 1/s
+    // Euler-parameter normalisation feedback gain k_p (1/s): |p| relaxes to 1 with time
+    // constant 1/(2 k_p) = 0.05 s; the rotation is computed from p/|p| so this only keeps p
+    // well conditioned.
+    double euler_norm_gain = 10.0;
+    double projection_threshold = 1e-6;  // on ‖Φ‖ (m / dimensionless)
+    bool assemble_initial = true;        // assemble the initial state (positions and velocities)
+};
+
+struct MbIntegratorStats {
+    long steps = 0;
+    long rhs_evals = 0;
+    long jac_evals = 0;
+    long nonlinear_iters = 0;
+    long error_test_fails = 0;
+    long projections = 0;
+    int last_order = 0;
+    double last_step = 0.0;
+    double current_time = 0.0;  // CVODE's internal time (≥ last output time)
+};
+
+class MbIntegrator {
+public:
+    using Options = MbIntegratorOptions;
+    using Stats = MbIntegratorStats;
+
+    MbIntegrator(const MbModel& model, MbState initial, Options options = Options{}, WrenchFn wrench = {});
+    ~MbIntegrator();
+    MbIntegrator(const MbIntegrator&) = delete;
+    MbIntegrator& operator=(const MbIntegrator&) = delete;
+
+    void advance_to(double t_out, MbState& out);
+    // Restart from a given state (e.g. a checkpoint): CVodeReInit at s.t.
+    void reset(const MbState& s);
+    Stats stats() const;
+    const MbModel& model() const { return model_; }
+    const Options& options() const { return opt_; }
+    double time() const { return t_last_; }
+
+    struct Impl;  // CVODE callback access
+
+private:
+    void check(int flag, const char* what, double t) const;
+    void to_state(const double* y, double t, MbState& s) const;
+
+    MbModel model_;
+    Options opt_;
+    WrenchFn wrench_;
+    double t_last_ = 0.0;
+    long projections_ = 0;
+    Stats base_;  // counters accumulated before the last CVodeReInit (which resets CVODE's)
+    std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace railcosim::mbs
