@@ -527,11 +527,12 @@ static void eval_constraints(const std::vector<std::shared_ptr<const MbModel::Co
     }
 }
 
-void MbModel::constraints(const MbState& s, VectorXd& phi, MatrixXd& jac, VectorXd& nu) const {
+void MbModel::constraints(const MbState& s, VectorXd& phi, MatrixXd& jac, VectorXd& nu, VectorXd* gamma) const {
     phi.resize(m_);
     nu.resize(m_);
     jac.resize(m_, 6 * num_bodies());
-    eval_constraints(constraints_, s, phi, jac, nu, nullptr);
+    if (gamma) gamma->resize(m_);
+    eval_constraints(constraints_, s, phi, jac, nu, gamma);
 }
 
 double MbModel::position_violation(const MbState& s) const {

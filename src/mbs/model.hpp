@@ -174,8 +174,10 @@ public:
     Eigen::Vector3d point_velocity_W(const MbState& s, int body, const Eigen::Vector3d& s_B) const;
     Eigen::Vector3d angular_velocity_W(const MbState& s, int body) const;
 
-    // Constraint quantities at (s.q, s.t): Φ (m), Φ_q (m × 6nb), ν (Φ̇ = Φ_q v − ν).
-    void constraints(const MbState& s, Eigen::VectorXd& phi, Eigen::MatrixXd& jac, Eigen::VectorXd& nu) const;
+    // Constraint quantities at (s.q, s.t): Φ (m), Φ_q (m × 6nb), ν (Φ̇ = Φ_q v − ν) and, if
+    // gamma is given, γ (Φ̈ = Φ_q v̇ − γ, needs s.v).
+    void constraints(const MbState& s, Eigen::VectorXd& phi, Eigen::MatrixXd& jac, Eigen::VectorXd& nu,
+                     Eigen::VectorXd* gamma = nullptr) const;
     double position_violation(const MbState& s) const;  // ‖Φ‖₂ (m and dimensionless cosines mixed)
     double velocity_violation(const MbState& s) const;  // ‖Φ_q v − ν‖₂
     int dof(const MbState& s) const;                    // 6 nb − rank(Φ_q), rank by FullPivLU (threshold 1e-9)
