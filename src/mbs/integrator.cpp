@@ -10,6 +10,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 namespace railcosim::mbs {
@@ -179,7 +180,7 @@ void MbIntegrator::advance_to(double t_out, MbState& out) {
     }
     to_state(N_VGetArrayPointer(y), t_out, out);
     t_last_ = t_out;
-    if (model_.num_constraints() > 0 && model_.position_violation(out) > opt_.projection_threshold) {
+    if (model_.num_constraints() > 0 && model_.position_violation(out) > projection_threshold(out)) {
         model_.assemble(out);
         const Stats before = stats();
         base_.steps = before.steps;
@@ -191,6 +192,12 @@ void MbIntegrator::advance_to(double t_out, MbState& out) {
         check(CVodeReInit(cv, t_out, y), "CVodeReInit", t_out);
         ++projections_;
     }
+}
+
+double MbIntegrator::projection_threshold(const MbState& s) const {
+    double rmax = 0.0;
+    for (int i = 0; i < model_.num_bodies(); ++i) rmax = std::max(rmax, s.q.segment<3>(7 * i).cwiseAbs().maxCoeff());
+    return opt_.projection_threshold + 10.0 * opt_.rtol * rmax;
 }
 
 MbIntegrator::Stats MbIntegrator::stats() const {

@@ -10,7 +10,7 @@
 //    thesis §8.3 co-simulation scheme. t_out must be ≥ the last output time.
 //  * The wrench callback is called at every right-hand-side evaluation (any t in the current
 //    step, also trial states of the Newton iteration); it must be a pure function of (t, state).
-//  * After each output, if ‖Φ‖ > projection_threshold the output state is projected onto Φ = 0
+//  * After each output, if ‖Φ‖ > the projection threshold (see Options) the output state is projected onto Φ = 0
 //    and Φ_q v = ν (MbModel::assemble) and CVODE is re-initialised there (CVodeReInit); the
 //    returned state is the projected one. stats().projections counts these.
 //  * CVODE failures (flag < 0) and failures inside the right-hand side are NumericalError with
@@ -42,7 +42,10 @@ struct MbIntegratorOptions {
     // constant 1/(2 k_p) = 0.05 s; the rotation is computed from p/|p| so this only keeps p
     // well conditioned.
     double euler_norm_gain = 10.0;
-    double projection_threshold = 1e-6;  // on ‖Φ‖ (m / dimensionless)
+    // Project when ‖Φ‖ > projection_threshold + 10·rtol·max_i |r_i| (m / dimensionless): the
+    // second term keeps violations that the error control itself allows (positions far from the
+    // world origin, e.g. 10 km along a track) from triggering a projection at every output.
+    double projection_threshold = 1e-6;
     bool assemble_initial = true;        // assemble the initial state (positions and velocities)
 };
 
@@ -81,6 +84,7 @@ public:
 private:
     void check(int flag, const char* what, double t) const;
     void to_state(const double* y, double t, MbState& s) const;
+    double projection_threshold(const MbState& s) const;
 
     MbModel model_;
     Options opt_;
