@@ -569,3 +569,90 @@ TEST(MbsForces, FreeBodyOnBushingOscillatesAtClosedFormFrequencies) {
     EXPECT_LT(ex, 1e-6 * x0 * 10);  // 1e-5 relative: integration error over ~10 periods
     EXPECT_LT(eth, 1e-5 * th0);
 }
+
+// ---- integrator contract and a lumped pantograph ----------------------------------------------
+
+TEST(MbsIntegrator, DenseOutputProjectionAndErrors) {
+    // Pendulum without Baumgarte (α = β = 0) and a tiny projection threshold: the drift must
+    // trigger projections, after which the output satisfies Φ = 0 to the assembly tolerance.
+    const Vector3d r0(std::sin(1.0), 0.0, -std::cos(1.0));
+    MbModel m;
+    const int b = m.add_body(make_body("bob", 1.0, r0, Vector3d(1e-3, 1e-3, 1e-3)));
+    m.add_revolute("pivot", kGround, Marker::z_axis(Vector3d::Zero(), Vector3d::UnitY()), b,
+                   Marker::z_axis(-r0, Vector3d::UnitY()));
+    MbIntegrator::Options opt;
+    opt.baumgarte_alpha = opt.baumgarte_beta = 0.0;
+    opt.projection_threshold = 1e-9;
+    opt.rtol = 1e-6;
+    MbIntegrator integ(m, m.initial_state(), opt);
+    MbState s;
+    for (int k = 1; k <= 100; ++k) {
+        integ.advance_to(0.05 * k, s);
+        EXPECT_LE(m.position_violation(s), 1e-9 + 10 * opt.rtol * 1.0);
+        // CVODE steps past the output time and interpolates back (thesis §8.3).
+        EXPECT_GE(integ.stats().current_time, s.t);
+    }
+    std::printf("  no Baumgarte, threshold 1e-9: %ld projections in 100 outputs\n", integ.stats().projections);
+    EXPECT_GT(integ.stats().projections, 0);
+    EXPECT_THROW(integ.advance_to(1.0, s), railcosim::NumericalError);  // backwards in time
+
+    // CVODE failure carries the flag name: too few steps allowed.
+    MbIntegrator::Options few;
+    few.max_steps_per_call = 5;
+    MbIntegrator bad(m, m.initial_state(), few);
+    try {
+        bad.advance_to(10.0, s);
+        FAIL() << "expected NumericalError";
+    } catch (const railcosim::NumericalError& e) {
+        EXPECT_NE(std::string(e.what()).find("CV_TOO_MUCH_WORK"), std::string::npos) << e.what();
+    }
+}
+
+// Lumped pantograph in the shape the models engineer will build: a base on the path-motion
+// constraint along a track at roof height (TrackPath on a straight track, 300 km/h), a head on a
+// prismatic joint along the base's ζ, a spring-damper base–head, a constant uplift force and a
+// penalty "contact wire" through the ExternalWrench callback (force on the head at the contact
+// point, downward). Closed-form equilibrium of the head height z:
+//   F0 − m g − k (z − H − l0) − kc (z − z_w) = 0.
+TEST(MbsPantographLumped, SettlesToClosedFormContactForce) {
+    const double H = 4.0, l0 = 1.5, m_head = 8.0, k = 200.0, c = 150.0, F0 = 120.0, kc = 5e4, z_w = 5.6, V = 300 / 3.6;
+    auto track = std::make_shared<railcosim::geometry::StraightTrack>(0.2);
+    auto path = std::make_shared<TrackPath>(track, Vector3d(0, 0, H));
+    const PathPoint p0 = path->at(0.0);
+    MbModel m;
+    const int base = m.add_body(make_body("base", 50.0, p0.g, Vector3d(5, 5, 5), Quaterniond(p0.R)));
+    const int head = m.add_body(make_body("head", m_head, p0.g + Vector3d(0, 0, l0), Vector3d(0.5, 0.1, 0.5), Quaterniond(p0.R)));
+    m.add_path_motion("track", base, Vector3d::Zero(), path, Prescribed::linear(0.0, V));
+    m.add_prismatic("head guide", base, Marker(), head, Marker());
+    m.add_spring_damper("head spring", base, Vector3d::Zero(), head, Vector3d::Zero(), SpringDamper{l0, k, c, 0.0});
+    m.add_point_force(head, Vector3d::Zero(), Vector3d(0, 0, F0));
+    EXPECT_EQ(m.dof(m.initial_state()), 1);
+    double contact_N = 0.0;
+    WrenchFn wire = [&](double, const MbState& s, std::vector<ExternalWrench>& w) {
+        const Vector3d p = m.point_position_W(s, head, Vector3d(0, 0, 0.1));  // contact strip 0.1 m above the head CoM
+        const double pen = p.z() - z_w;
+        const double f = pen > 0.0 ? kc * pen : 0.0;
+        w.push_back({head, Vector3d(0, 0, -f), p, Vector3d::Zero()});
+    };
+    const double z_eq = (F0 - m_head * kG + k * (H + l0) + kc * (z_w - 0.1)) / (k + kc);
+    const double Fc_eq = kc * (z_eq + 0.1 - z_w);
+    MbState st = m.initial_state();
+    m.static_equilibrium(st, wire);
+    MbIntegrator::Options opt;
+    opt.max_step = 1e-3;  // the FE step of a co-simulation
+    MbIntegrator integ(m, m.initial_state(), opt, wire);
+    MbState s;
+    for (int k2 = 1; k2 <= 5000; ++k2) integ.advance_to(1e-3 * k2, s);
+    const Vector3d ph = m.point_position_W(s, head, Vector3d(0, 0, 0.1));
+    contact_N = kc * (ph.z() - z_w);
+    std::printf("  lumped pantograph: static z %.9f m, after 5 s at 300 km/h z %.9f m, closed form %.9f m; "
+                "contact force %.6f N (closed form %.6f N); base at s = %.1f m\n",
+                st.q[7 * head + 2], s.q[7 * head + 2], z_eq, contact_N, Fc_eq, V * s.t);
+    print_stats("lumped pantograph 5 s, hmax 1 ms, 5000 outputs", integ);
+    EXPECT_NEAR(st.q[7 * head + 2], z_eq, 1e-9);
+    // Damping ratio of the head on kc: c/(2√((k+kc)m)) ≈ 0.12, decay time 2m/c ≈ 0.1 s: after 5 s
+    // the transient is e^-47; the remaining error is integration error (rtol·|r| ≈ 4e-6 m on
+    // coordinates ~400 m; the vertical coordinate is ~5 m, so ~5e-8 m). Bound 1e-6 m ↔ 0.05 N.
+    EXPECT_NEAR(s.q[7 * head + 2], z_eq, 1e-6);
+    EXPECT_NEAR(contact_N, Fc_eq, 0.05);
+}
