@@ -7,6 +7,7 @@
 #include "mbs/path.hpp"
 
 #include "core/error.hpp"
+#include "geometry/curved_track.hpp"
 
 #include <gtest/gtest.h>
 
@@ -387,14 +388,15 @@ TEST(MbsTop, GyroscopicPrecession) {
 namespace {
 
 struct PathRun {
-    double max_pos = 0.0, max_ori = 0.0, max_vel = 0.0;
+    double max_pos = 0.0, max_ori = 0.0, max_vel = 0.0, end_pos = 0.0;
 };
 
 // A 100 kg body whose point P = (0, 0, −1) m (1 m below the centre of mass) runs along the path at
 // L̇ = V, body axes aligned with the path frame. Projection disabled, so the bounds test the
 // Baumgarte-stabilised integration alone. Checks the point against g(L(t)) and the body axes
 // against R(L(t)) directly (not only through Φ).
-PathRun run_path(std::shared_ptr<const Path> path, double V, double t_end, const char* label, double rtol) {
+PathRun run_path(std::shared_ptr<const Path> path, double V, double t_end, const char* label, double rtol,
+                 double max_step = 0.0) {
     MbModel m;
     const PathPoint p0 = path->at(0.0);
     Body b = make_body("car", 100.0, p0.g + p0.R * Vector3d(0, 0, 1) + Vector3d(0.01, -0.02, 0.01), Vector3d(10, 20, 25),
@@ -405,13 +407,15 @@ PathRun run_path(std::shared_ptr<const Path> path, double V, double t_end, const
     MbIntegrator::Options opt;
     opt.projection_threshold = std::numeric_limits<double>::infinity();
     opt.rtol = rtol;
+    opt.max_step = max_step;
     MbIntegrator integ(m, m.initial_state(), opt);  // assembles the perturbed pose
     MbState s;
     PathRun r;
     for (int k = 1; k * 0.1 <= t_end + 1e-9; ++k) {
         integ.advance_to(k * 0.1, s);
         const PathPoint pp = path->at(V * s.t);
-        r.max_pos = std::max(r.max_pos, (m.point_position_W(s, car, Vector3d(0, 0, -1)) - pp.g).norm());
+        r.end_pos = (m.point_position_W(s, car, Vector3d(0, 0, -1)) - pp.g).norm();
+        r.max_pos = std::max(r.max_pos, r.end_pos);
         r.max_ori = std::max(r.max_ori, (m.rotation_WB(s, car) - pp.R).norm());
         r.max_vel = std::max(r.max_vel, m.velocity_violation(s));
     }
@@ -655,4 +659,42 @@ TEST(MbsPantographLumped, SettlesToClosedFormContactForce) {
     // coordinates ~400 m; the vertical coordinate is ~5 m, so ~5e-8 m). Bound 1e-6 m ↔ 0.05 N.
     EXPECT_NEAR(s.q[7 * head + 2], z_eq, 1e-6);
     EXPECT_NEAR(contact_N, Fc_eq, 0.05);
+}
+
+TEST(MbsPathMotion, TrackPathOnCurvedTrack) {
+    // Straight 100 m, clothoid 100 m, arc R = 1000 m with 100 mm cant (cant ramps on the clothoid).
+    using railcosim::geometry::Segment;
+    const double kappa = 1e-3, cant = -std::asin(0.1 / 1.5);
+    const std::vector<Segment> segs = {{Segment::Kind::Straight, 100.0, 0.0, 0.0, 0.0},
+                                       {Segment::Kind::Clothoid, 100.0, kappa, cant, 0.0},
+                                       {Segment::Kind::Arc, 800.0, kappa, cant, 0.0}};
+    auto track = std::make_shared<railcosim::geometry::CurvedTrack>(railcosim::geometry::CurvedTrack::from_segments(segs));
+    auto path = std::make_shared<TrackPath>(track, Vector3d(0, 0, 4.5));
+    // On the arc: d²(centreline)/dL² = κ × (horizontal unit normal), dR/dL = [ω]× R with ω from
+    // the track's analytic angular rate. The track interpolates r by cubic Hermite pieces of
+    // 0.5 m, so the second difference sees O(κ·1e-3) wiggles: bound 1e-2 κ on ddg of the
+    // centreline, 1e-9 1/m on dR (first differences of the smooth frame).
+    auto centre = std::make_shared<TrackPath>(track);
+    for (double L : {450.0, 600.25, 777.7}) {
+        const PathPoint p = centre->at(L);
+        const auto f = track->frame(L);
+        const Vector3d n_h = Vector3d::UnitZ().cross(f.tangent()).normalized();
+        EXPECT_LT((p.ddg - kappa * n_h).norm(), 1e-2 * kappa) << L;
+        const Vector3d w = track->angular_rate_per_length_W(L);
+        Matrix3d W;
+        W << 0, -w.z(), w.y(), w.z(), 0, -w.x(), -w.y(), w.x(), 0;
+        EXPECT_LT((p.dR - W * p.R).norm(), 1e-9) << L;
+    }
+    // A pantograph base at roof height along the whole line at 300 km/h.
+    // hmax = 1 ms as in the co-simulation (the track's interpolated frame is only C¹ in its
+    // second derivatives, so γ is rough: with unlimited steps CVODE takes 20 m strides).
+    const PathRun r = run_path(path, 300 / 3.6, 10.0, "curved track", 1e-8, 1e-3);
+    // Away from the ends of the clothoid the violation stays at ~4e-8 m / 1e-11; the peaks
+    // (~5e-6 m, 1.6e-6) are transients where the cant rate jumps (dR/dL has a kink, so the
+    // differenced ddR is a spike of width 2h) — the thesis ch. 15 point that the path needs
+    // continuous second derivatives. Bounds 1e-5 m and 5e-6 cover the kinks; Baumgarte recovers
+    // within ~0.5 s (checked by the steady value at the end being < 1e-7 m).
+    EXPECT_LT(r.max_pos, 1e-5);
+    EXPECT_LT(r.max_ori, 5e-6);
+    EXPECT_LT(r.end_pos, 1e-7);
 }
