@@ -5,7 +5,9 @@
  * shared-memory region through which the FE side (catenary/track, the side that creates the
  * region and starts the run) and the MB side (pantographs/vehicle, the peer) exchange records, so
  * that another team's MB or FE code can take one side of a run. The protocol is described in
- * docs/cosim-shm.md; railcosim's own implementation is src/cosim/shm_channel.hpp.
+ * docs/cosim-shm.md; railcosim's own implementation is src/cosim/shm_channel.hpp (the channel) and
+ * src/cosim/shm_peer.hpp (the protocol over it). The payload records of railcosim's protocol are
+ * defined below ("railcosim's protocol records").
  *
  * Region (all offsets from the start of the mapping, which is page aligned):
  *
@@ -46,8 +48,10 @@ extern "C" {
 #define RCOSIM_SHM_MAGIC "RCOSIM\0\1"
 #define RCOSIM_SHM_MAGIC_BYTES 8
 
-/* Incremented on any change of the layout below; a side refuses a region of another version. */
-#define RCOSIM_SHM_LAYOUT_VERSION 1u
+/* Incremented on any change of the layout below, including the payload records of railcosim's
+ * protocol; a side refuses a region of another version. 2: the payloads are the protocol records
+ * (rcosim_fe_request_head + loads, rcosim_pantograph_output), no longer command word + items. */
+#define RCOSIM_SHM_LAYOUT_VERSION 2u
 
 /* Alignment of the records and of their payloads. */
 #define RCOSIM_SHM_CACHE_LINE 64u
@@ -86,10 +90,6 @@ extern "C" {
  * still NONE after the attach counts as running. */
 #define RCOSIM_ATTACH_WAITING 0u
 #define RCOSIM_ATTACH_DONE 1u
-
-/* Command word at the start of railcosim's payloads (see rcosim_payload_head below). */
-#define RCOSIM_CMD_STEP 1u   /* the record carries the state for the next coupling step */
-#define RCOSIM_CMD_FINISH 2u /* the sender ends the run after this record */
 
 /* ---- region header (one cache-line multiple, 640 bytes) ------------------------------------- */
 
@@ -137,37 +137,87 @@ typedef struct rcosim_shm_record {
  *     record_offset[1] = record_offset[0] + RCOSIM_SHM_RECORD_BYTES(payload_bytes[0])
  *     region_bytes     = record_offset[1] + RCOSIM_SHM_RECORD_BYTES(payload_bytes[1])        */
 
-/* ---- railcosim's payloads --------------------------------------------------------------------
- * The channel moves opaque bytes; railcosim's own sides put in each record a command word and
- * one plain struct per item (C mirrors of src/cosim/interface.hpp):
- *     FE→MB: rcosim_payload_head, then items × rcosim_contact_load
- *     MB→FE: rcosim_payload_head, then items × rcosim_strip_kinematics
- * so payload_bytes = 8 + items * sizeof(struct). Positions in the world frame W (z up), SI units. */
+/* ---- railcosim's protocol records (the payloads) ----------------------------------------------
+ * The channel moves opaque bytes. railcosim's own sides put in them the records of its co-simulation
+ * protocol (C mirrors of src/cosim/interface.hpp, src/cosim/protocol.hpp, src/cosim/shm_peer.hpp;
+ * docs/cosim-shm.md "Protocol"), with n = header.items pantographs:
+ *     FE→MB: rcosim_fe_request_head, then n × rcosim_contact_load    RCOSIM_REQUEST_BYTES(n) = 16 + 64 n
+ *     MB→FE: n × rcosim_pantograph_output                            RCOSIM_REPLY_BYTES(n)   = 408 n
+ * Each FE request is answered by exactly one MB reply: the FE side sends, then receives; the MB side
+ * receives, acts, then sends. The record's time_s is the request's t_next_s (0 for Describe/Finish).
+ *
+ *   RCOSIM_REQ_DESCRIBE  loads ignored (zero). Reply: the outputs at t = 0 with
+ *                        head_compliance_m_per_N and equilibrium_head_height_m filled (the FE side's
+ *                        coupled static start needs them).
+ *   RCOSIM_REQ_START     t_next_s = t0, loads = the FE contact loads of the static start. The MB side
+ *                        puts each pantograph in static equilibrium under them. Reply: outputs at t0.
+ *   RCOSIM_REQ_STEP      t_next_s = the next FE time t_{n+1}, loads = the FE loads at t_n (the
+ *                        previous FE time). The MB side integrates from its last time to t_{n+1} with
+ *                        its own variable step (never larger than the FE step), extrapolating the
+ *                        loads linearly from the last two FE times, and interpolates its state to
+ *                        t_{n+1} (thesis §8.3). Reply: the outputs at t_{n+1}.
+ *   RCOSIM_REQ_FINISH    loads ignored. Reply: any content (ignored by the FE side); after it both
+ *                        sides mark the channel finished (status RCOSIM_STATUS_FINISHED).
+ * A request with another code, or with count != n, is a protocol error: the MB side marks itself
+ * failed with a message.
+ *
+ * Units and frames: SI (m, s, N, m/s, m/s², m/N). Positions, velocities, forces and normals are in
+ * the world frame W (right-handed, z up). The contact force is the force exerted ON the pantograph's
+ * contact strip (by the wires), so its z component is negative while the wire pushes the strip down.
+ * Heights (head, equilibrium, stages) are measured from the pantograph base along the base's normal
+ * (z up for a level track). */
 
-typedef struct rcosim_payload_head {
-    uint32_t command; /* RCOSIM_CMD_* */
-    uint32_t items;   /* number of structs that follow */
-} rcosim_payload_head;
+#define RCOSIM_REQ_DESCRIBE 1u /* static properties for the coupled static start, t = 0 */
+#define RCOSIM_REQ_START 2u    /* static equilibrium under the loads at t0 = t_next_s */
+#define RCOSIM_REQ_STEP 3u     /* advance to t_next_s under the loads of the previous FE time */
+#define RCOSIM_REQ_FINISH 4u   /* end of the run */
 
-typedef struct rcosim_strip_kinematics { /* MB → FE, per pantograph */
-    double time_s;
-    double p_a_W[3], p_b_W[3]; /* contact-strip ends a, b, m (position) */
-    double v_a_W[3], v_b_W[3]; /* their velocities, m/s */
-    double n_W[3];             /* unit normal of the strip surface */
-} rcosim_strip_kinematics;
+/* Most stage monitors a pantograph output carries. */
+#define RCOSIM_MAX_RECORDED_STAGES 10
 
-typedef struct rcosim_contact_load { /* FE → MB, per pantograph */
-    double time_s;
-    double force_W[3]; /* force on the pantograph strip, N */
-    double point_W[3]; /* application point on the strip, m */
-    int32_t in_contact; /* number of wires in contact with the strip */
-    int32_t pad_;       /* padding, zero */
+typedef struct rcosim_fe_request_head { /* FE → MB, start of every request (16 bytes) */
+    uint32_t request; /*  0: RCOSIM_REQ_*                                                      */
+    uint32_t count;   /*  4: number of rcosim_contact_load that follow (= header items)        */
+    double t_next_s;  /*  8: Step: the FE time the MB side must reach; Start: t0; else 0, s    */
+} rcosim_fe_request_head;
+
+typedef struct rcosim_contact_load { /* FE → MB, per pantograph (64 bytes) */
+    double time_s;      /*  0: FE time at which the load holds, s                              */
+    double force_W[3];  /*  8: contact force on the pantograph strip (sum over wires), W, N      */
+    double point_W[3];  /* 32: its application point on the strip, W, m                        */
+    int32_t in_contact; /* 56: number of wires in contact with the strip (0: contact lost)      */
+    int32_t pad_;       /* 60: padding, zero                                                    */
 } rcosim_contact_load;
 
-#define RCOSIM_PAYLOAD_BYTES_FE_TO_MB(items) \
-    ((uint64_t)sizeof(rcosim_payload_head) + (uint64_t)(items) * sizeof(rcosim_contact_load))
-#define RCOSIM_PAYLOAD_BYTES_MB_TO_FE(items) \
-    ((uint64_t)sizeof(rcosim_payload_head) + (uint64_t)(items) * sizeof(rcosim_strip_kinematics))
+typedef struct rcosim_strip_kinematics { /* the contact strip of one pantograph (128 bytes) */
+    double time_s;                  /*   0: time of the state, s                                 */
+    double p_a_W[3], p_b_W[3];      /*   8, 32: positions of the strip ends a and b, W, m         */
+    double v_a_W[3], v_b_W[3];      /*  56, 80: their velocities, W, m/s                          */
+    double n_W[3];                  /* 104: unit normal of the strip surface (contact side), W    */
+} rcosim_strip_kinematics;
+
+typedef struct rcosim_pantograph_output { /* MB → FE, per pantograph (408 bytes) */
+    rcosim_strip_kinematics strip;     /*   0: strip ends, velocities, normal, at strip.time_s    */
+    double base_position_m;            /* 128: arc length of the pantograph base along the track, m */
+    double head_height_m;              /* 136: strip surface above the base, along its normal, m  */
+    double head_compliance_m_per_N;    /* 144: static compliance of the head: rise per newton less
+                                                contact force, m/N (Describe)                       */
+    double equilibrium_head_height_m;  /* 152: head height at which the pantograph is in static
+                                                equilibrium with a contact force equal to its static
+                                                uplift, m (Describe)                                */
+    int32_t stages;                    /* 160: number of valid stage entries below (0 … 10)       */
+    int32_t reserved;                  /* 164: zero                                               */
+    double stage_height_m[RCOSIM_MAX_RECORDED_STAGES];          /* 168: stage heights above the
+                                                                   base along its normal, m (lumped
+                                                                   models; unused entries zero)    */
+    double stage_velocity_m_s[RCOSIM_MAX_RECORDED_STAGES];      /* 248: their rates, m/s           */
+    double stage_acceleration_m_s2[RCOSIM_MAX_RECORDED_STAGES]; /* 328: their accelerations, m/s²  */
+} rcosim_pantograph_output;
+
+/* Payload sizes of the two directions for n pantographs (header payload_bytes[RCOSIM_DIR_*]). */
+#define RCOSIM_REQUEST_BYTES(n) \
+    ((uint64_t)sizeof(rcosim_fe_request_head) + (uint64_t)(n) * sizeof(rcosim_contact_load))
+#define RCOSIM_REPLY_BYTES(n) ((uint64_t)(n) * sizeof(rcosim_pantograph_output))
 
 /* ---- layout checks (C11 / C++11; C99 by a typedef) ------------------------------------------------------------- */
 
@@ -204,10 +254,44 @@ RCOSIM_STATIC_ASSERT(offsetof(rcosim_shm_record, time_s) == 16, "rcosim_shm_reco
 RCOSIM_STATIC_ASSERT(sizeof(rcosim_shm_record) == RCOSIM_SHM_RECORD_HEAD_BYTES, "rcosim_shm_record size");
 
 RCOSIM_STATIC_ASSERT(sizeof(double) == 8, "IEEE-754 binary64 doubles");
-RCOSIM_STATIC_ASSERT(sizeof(rcosim_payload_head) == 8, "rcosim_payload_head size");
-RCOSIM_STATIC_ASSERT(sizeof(rcosim_strip_kinematics) == 128, "rcosim_strip_kinematics size");
-RCOSIM_STATIC_ASSERT(sizeof(rcosim_contact_load) == 64, "rcosim_contact_load size");
+
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_fe_request_head, request) == 0, "rcosim_fe_request_head layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_fe_request_head, count) == 4, "rcosim_fe_request_head layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_fe_request_head, t_next_s) == 8, "rcosim_fe_request_head layout");
+RCOSIM_STATIC_ASSERT(sizeof(rcosim_fe_request_head) == 16, "rcosim_fe_request_head size");
+
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_contact_load, time_s) == 0, "rcosim_contact_load layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_contact_load, force_W) == 8, "rcosim_contact_load layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_contact_load, point_W) == 32, "rcosim_contact_load layout");
 RCOSIM_STATIC_ASSERT(offsetof(rcosim_contact_load, in_contact) == 56, "rcosim_contact_load layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_contact_load, pad_) == 60, "rcosim_contact_load layout");
+RCOSIM_STATIC_ASSERT(sizeof(rcosim_contact_load) == 64, "rcosim_contact_load size");
+
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_strip_kinematics, time_s) == 0, "rcosim_strip_kinematics layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_strip_kinematics, p_a_W) == 8, "rcosim_strip_kinematics layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_strip_kinematics, p_b_W) == 32, "rcosim_strip_kinematics layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_strip_kinematics, v_a_W) == 56, "rcosim_strip_kinematics layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_strip_kinematics, v_b_W) == 80, "rcosim_strip_kinematics layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_strip_kinematics, n_W) == 104, "rcosim_strip_kinematics layout");
+RCOSIM_STATIC_ASSERT(sizeof(rcosim_strip_kinematics) == 128, "rcosim_strip_kinematics size");
+
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_pantograph_output, strip) == 0, "rcosim_pantograph_output layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_pantograph_output, base_position_m) == 128, "rcosim_pantograph_output layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_pantograph_output, head_height_m) == 136, "rcosim_pantograph_output layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_pantograph_output, head_compliance_m_per_N) == 144,
+                     "rcosim_pantograph_output layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_pantograph_output, equilibrium_head_height_m) == 152,
+                     "rcosim_pantograph_output layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_pantograph_output, stages) == 160, "rcosim_pantograph_output layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_pantograph_output, reserved) == 164, "rcosim_pantograph_output layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_pantograph_output, stage_height_m) == 168, "rcosim_pantograph_output layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_pantograph_output, stage_velocity_m_s) == 248, "rcosim_pantograph_output layout");
+RCOSIM_STATIC_ASSERT(offsetof(rcosim_pantograph_output, stage_acceleration_m_s2) == 328,
+                     "rcosim_pantograph_output layout");
+RCOSIM_STATIC_ASSERT(sizeof(rcosim_pantograph_output) == 408, "rcosim_pantograph_output size");
+
+RCOSIM_STATIC_ASSERT(RCOSIM_REQUEST_BYTES(3) == 16 + 3 * 64, "RCOSIM_REQUEST_BYTES");
+RCOSIM_STATIC_ASSERT(RCOSIM_REPLY_BYTES(3) == 3 * 408, "RCOSIM_REPLY_BYTES");
 
 /* ---- small helpers (GCC / Clang builtins; C11 <stdatomic.h> users may use their own) ---------- */
 

@@ -28,22 +28,6 @@
 
 namespace railcosim::cosim {
 
-// The C mirrors of the interface records in the header must match the C++ structs byte for byte.
-static_assert(sizeof(StripKinematics) == sizeof(rcosim_strip_kinematics));
-static_assert(offsetof(StripKinematics, time_s) == offsetof(rcosim_strip_kinematics, time_s));
-static_assert(offsetof(StripKinematics, p_a_W) == offsetof(rcosim_strip_kinematics, p_a_W));
-static_assert(offsetof(StripKinematics, p_b_W) == offsetof(rcosim_strip_kinematics, p_b_W));
-static_assert(offsetof(StripKinematics, v_a_W) == offsetof(rcosim_strip_kinematics, v_a_W));
-static_assert(offsetof(StripKinematics, v_b_W) == offsetof(rcosim_strip_kinematics, v_b_W));
-static_assert(offsetof(StripKinematics, n_W) == offsetof(rcosim_strip_kinematics, n_W));
-static_assert(sizeof(ContactLoad) == sizeof(rcosim_contact_load));
-static_assert(offsetof(ContactLoad, time_s) == offsetof(rcosim_contact_load, time_s));
-static_assert(offsetof(ContactLoad, force_W) == offsetof(rcosim_contact_load, force_W));
-static_assert(offsetof(ContactLoad, point_W) == offsetof(rcosim_contact_load, point_W));
-static_assert(offsetof(ContactLoad, in_contact) == offsetof(rcosim_contact_load, in_contact));
-static_assert(sizeof(int) == sizeof(std::int32_t));
-static_assert(payload_bytes_fe_to_mb(3) == RCOSIM_PAYLOAD_BYTES_FE_TO_MB(3));
-static_assert(payload_bytes_mb_to_fe(3) == RCOSIM_PAYLOAD_BYTES_MB_TO_FE(3));
 static_assert(std::atomic_ref<std::uint32_t>::is_always_lock_free);
 
 namespace {

@@ -5,7 +5,8 @@
 // One POSIX shared-memory region per coupling: a header and two fixed-size records, FE→MB and
 // MB→FE, each with a time stamp, a sequence number and a turn flag used as a binary semaphore
 // (atomic acquire/release, futex wait/wake). The channel is payload-agnostic: it moves records of
-// the byte sizes declared at creation and checked when the peer opens the region.
+// the byte sizes declared at creation and checked when the peer opens the region. railcosim's
+// protocol records and their sizes (request_bytes / reply_bytes) are in cosim/shm_peer.hpp.
 //
 //   FE side (creator)                                MB side (peer, e.g. a child process)
 //   auto ch = ShmChannel::create(n, b_fe, b_mb);     auto ch = ShmChannel::open(name, n, b_fe, b_mb);
@@ -37,7 +38,6 @@
 #include <string>
 #include <string_view>
 
-#include "cosim/interface.hpp"
 #include "core/error.hpp"
 
 struct rcosim_shm_header;
@@ -99,11 +99,6 @@ LivenessCheck parent_watch();
 // Describes how the process behind a wait status ended ("killed by signal 9 (SIGKILL)").
 std::string describe_wait_status(int status);
 }  // namespace liveness
-
-// Payload sizes of railcosim's own records: a command word + item count, then one struct per item.
-enum class Command : std::uint32_t { step = 1, finish = 2 };
-constexpr std::size_t payload_bytes_fe_to_mb(std::size_t items) { return 8 + items * sizeof(ContactLoad); }
-constexpr std::size_t payload_bytes_mb_to_fe(std::size_t items) { return 8 + items * sizeof(StripKinematics); }
 
 class ShmChannel {
 public:

@@ -1,9 +1,62 @@
 #include "cosim/shm_peer.hpp"
 
+#include <cstddef>
 #include <cstring>
 #include <fmt/format.h>
 
+#include "railcosim/cosim_shm.h"
+
 namespace railcosim::cosim {
+
+// The C mirrors of the protocol records in include/railcosim/cosim_shm.h must match the C++
+// structs byte for byte: a change here needs the C header changed and RCOSIM_SHM_LAYOUT_VERSION raised.
+static_assert(sizeof(int) == sizeof(std::int32_t));
+static_assert(static_cast<std::uint32_t>(Request::Describe) == RCOSIM_REQ_DESCRIBE);
+static_assert(static_cast<std::uint32_t>(Request::Start) == RCOSIM_REQ_START);
+static_assert(static_cast<std::uint32_t>(Request::Step) == RCOSIM_REQ_STEP);
+static_assert(static_cast<std::uint32_t>(Request::Finish) == RCOSIM_REQ_FINISH);
+static_assert(kMaxRecordedStages == RCOSIM_MAX_RECORDED_STAGES);
+
+static_assert(sizeof(FeRequestHeader) == sizeof(rcosim_fe_request_head));
+static_assert(offsetof(FeRequestHeader, request) == offsetof(rcosim_fe_request_head, request));
+static_assert(offsetof(FeRequestHeader, count) == offsetof(rcosim_fe_request_head, count));
+static_assert(offsetof(FeRequestHeader, t_next_s) == offsetof(rcosim_fe_request_head, t_next_s));
+
+static_assert(sizeof(ContactLoad) == sizeof(rcosim_contact_load));
+static_assert(offsetof(ContactLoad, time_s) == offsetof(rcosim_contact_load, time_s));
+static_assert(offsetof(ContactLoad, force_W) == offsetof(rcosim_contact_load, force_W));
+static_assert(offsetof(ContactLoad, point_W) == offsetof(rcosim_contact_load, point_W));
+static_assert(offsetof(ContactLoad, in_contact) == offsetof(rcosim_contact_load, in_contact));
+
+static_assert(sizeof(StripKinematics) == sizeof(rcosim_strip_kinematics));
+static_assert(offsetof(StripKinematics, time_s) == offsetof(rcosim_strip_kinematics, time_s));
+static_assert(offsetof(StripKinematics, p_a_W) == offsetof(rcosim_strip_kinematics, p_a_W));
+static_assert(offsetof(StripKinematics, p_b_W) == offsetof(rcosim_strip_kinematics, p_b_W));
+static_assert(offsetof(StripKinematics, v_a_W) == offsetof(rcosim_strip_kinematics, v_a_W));
+static_assert(offsetof(StripKinematics, v_b_W) == offsetof(rcosim_strip_kinematics, v_b_W));
+static_assert(offsetof(StripKinematics, n_W) == offsetof(rcosim_strip_kinematics, n_W));
+
+static_assert(sizeof(PantographOutput) == sizeof(rcosim_pantograph_output));
+static_assert(offsetof(PantographOutput, strip) == offsetof(rcosim_pantograph_output, strip));
+static_assert(offsetof(PantographOutput, base_position_m) == offsetof(rcosim_pantograph_output, base_position_m));
+static_assert(offsetof(PantographOutput, head_height_m) == offsetof(rcosim_pantograph_output, head_height_m));
+static_assert(offsetof(PantographOutput, head_compliance_m_per_N) ==
+              offsetof(rcosim_pantograph_output, head_compliance_m_per_N));
+static_assert(offsetof(PantographOutput, equilibrium_head_height_m) ==
+              offsetof(rcosim_pantograph_output, equilibrium_head_height_m));
+static_assert(offsetof(PantographOutput, stages) == offsetof(rcosim_pantograph_output, stages));
+static_assert(offsetof(PantographOutput, reserved) == offsetof(rcosim_pantograph_output, reserved));
+static_assert(offsetof(PantographOutput, stage_height_m) == offsetof(rcosim_pantograph_output, stage_height_m));
+static_assert(offsetof(PantographOutput, stage_velocity_m_s) ==
+              offsetof(rcosim_pantograph_output, stage_velocity_m_s));
+static_assert(offsetof(PantographOutput, stage_acceleration_m_s2) ==
+              offsetof(rcosim_pantograph_output, stage_acceleration_m_s2));
+
+static_assert(request_bytes(0) == RCOSIM_REQUEST_BYTES(0));
+static_assert(request_bytes(1) == RCOSIM_REQUEST_BYTES(1));
+static_assert(request_bytes(3) == RCOSIM_REQUEST_BYTES(3));
+static_assert(reply_bytes(1) == RCOSIM_REPLY_BYTES(1));
+static_assert(reply_bytes(3) == RCOSIM_REPLY_BYTES(3));
 
 ShmMbProxy::ShmMbProxy(ShmChannel& channel, int pantographs)
     : ch_(channel), n_(pantographs), request_(request_bytes(static_cast<std::size_t>(pantographs))),

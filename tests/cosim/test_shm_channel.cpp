@@ -20,11 +20,15 @@
 #include <cstring>
 #include <dirent.h>
 #include <functional>
+#include <span>
+#include <stdexcept>
 #include <string>
 #include <vector>
 
 #include "cosim/interface.hpp"
+#include "cosim/protocol.hpp"
 #include "cosim/shm_channel.hpp"
+#include "cosim/shm_peer.hpp"
 #include "railcosim/cosim_shm.h"
 
 using namespace railcosim::cosim;
@@ -101,22 +105,29 @@ void park_on(int fd) {
 
 constexpr std::uint32_t kItems = 2;
 
-struct FeToMb {  // railcosim's FE→MB payload: command word + one ContactLoad per pantograph
-    rcosim_payload_head head;
+// Test payloads of the channel-level tests (the channel is payload-agnostic; railcosim's own
+// protocol records are exercised by ProtocolRecordsRoundTripThroughTheChannel below).
+struct TestHead {
+    std::uint32_t command;  // kCmdStep or kCmdFinish
+    std::uint32_t items;
+};
+constexpr std::uint32_t kCmdStep = 1, kCmdFinish = 2;
+struct FeToMb {  // a command word, then one ContactLoad per item
+    TestHead head;
     ContactLoad load[kItems];
 };
-struct MbToFe {  // MB→FE: command word + one StripKinematics per pantograph
-    rcosim_payload_head head;
+struct MbToFe {  // a command word, then one StripKinematics per item
+    TestHead head;
     StripKinematics kin[kItems];
 };
-static_assert(sizeof(FeToMb) == payload_bytes_fe_to_mb(kItems));
-static_assert(sizeof(MbToFe) == payload_bytes_mb_to_fe(kItems));
+static_assert(sizeof(FeToMb) == 8 + kItems * sizeof(ContactLoad));
+static_assert(sizeof(MbToFe) == 8 + kItems * sizeof(StripKinematics));
 
 // Record i of the FE side: awkward doubles (negative zero, subnormals, large, irrational).
 FeToMb make_fe_record(int i) {
     FeToMb r;
     std::memset(static_cast<void*>(&r), 0, sizeof r);
-    r.head = {RCOSIM_CMD_STEP, kItems};
+    r.head = {kCmdStep, kItems};
     for (std::uint32_t k = 0; k < kItems; ++k) {
         ContactLoad& c = r.load[k];
         c.time_s = i * 1e-3;
@@ -135,7 +146,7 @@ FeToMb make_fe_record(int i) {
 MbToFe transform(const FeToMb& in) {
     MbToFe r;
     std::memset(static_cast<void*>(&r), 0, sizeof r);
-    r.head = {RCOSIM_CMD_STEP, kItems};
+    r.head = {kCmdStep, kItems};
     for (std::uint32_t k = 0; k < kItems; ++k) {
         const ContactLoad& c = in.load[k];
         StripKinematics& s = r.kin[k];
@@ -157,7 +168,7 @@ int echo_peer(const std::string& name, int limit) {
     FeToMb in;
     for (int i = 0; i < limit; ++i) {
         const double t = ch.receive(&in);
-        if (in.head.command == RCOSIM_CMD_FINISH) break;
+        if (in.head.command == kCmdFinish) break;
         MbToFe out = transform(in);
         ch.send(&out, t);
     }
@@ -203,7 +214,7 @@ TEST(ShmChannel, RoundTripTenThousandRecordsBitForBit) {
     }
     const double total_s = seconds_since(t_all);
     FeToMb finish = make_fe_record(N);
-    finish.head.command = RCOSIM_CMD_FINISH;
+    finish.head.command = kCmdFinish;
     fe.send(&finish, N * 1e-3);
     fe.mark_finished();
     EXPECT_EQ(wait_exit(child), 0);
@@ -311,6 +322,229 @@ TEST(ShmChannel, TwoChannelsAtOnceDoNotInterfere) {
     EXPECT_TRUE(leftovers(getpid()).empty());
 }
 
+// ---- railcosim's protocol records (cosim/shm_peer.hpp) over the channel ---------------------------------
+
+namespace {
+
+// A stand-in MB subsystem: deterministic arithmetic on the loads with a little state (a damped
+// mass per pantograph, explicit Euler), so that every output depends on every load bit and on the
+// history of requests. Called directly in one process and through the channel in another, it must
+// give the same bits.
+class FakeMb final : public MbSubsystem {
+public:
+    explicit FakeMb(int n, int throw_at_step = -1)
+        : n_(n), throw_at_step_(throw_at_step), z_(static_cast<std::size_t>(n)), zd_(static_cast<std::size_t>(n)),
+          zdd_(static_cast<std::size_t>(n)) {}
+    int pantographs() const override { return n_; }
+    void describe(std::span<PantographOutput> out) override {
+        for (int p = 0; p < n_; ++p) {
+            z_[idx(p)] = equilibrium(p);
+            zd_[idx(p)] = zdd_[idx(p)] = 0.0;
+            fill(out[idx(p)], 0.0, p, ContactLoad{});
+        }
+        ++calls_;
+    }
+    void start(double t0_s, std::span<const ContactLoad> loads, std::span<PantographOutput> out) override {
+        t_ = t0_s;
+        for (int p = 0; p < n_; ++p) {
+            // static equilibrium: the head sinks by compliance × (force along −z beyond the uplift)
+            z_[idx(p)] = equilibrium(p) + compliance(p) * (loads[idx(p)].force_W[2] + 120.0);
+            zd_[idx(p)] = zdd_[idx(p)] = 0.0;
+            fill(out[idx(p)], t0_s, p, loads[idx(p)]);
+        }
+        ++calls_;
+    }
+    void step_to(double t_next_s, std::span<const ContactLoad> loads, std::span<PantographOutput> out) override {
+        if (steps_ == throw_at_step_)
+            throw std::runtime_error("fake MB: pantograph 1 diverged at step " + std::to_string(steps_));
+        const double dt = t_next_s - t_;
+        for (int p = 0; p < n_; ++p) {
+            const std::size_t k = idx(p);
+            const ContactLoad& l = loads[k];
+            zdd_[k] = (120.0 + l.force_W[2] + 0.01 * l.force_W[0] - 0.003 * l.force_W[1]) / (9.0 + p) -
+                      (z_[k] - equilibrium(p)) / ((9.0 + p) * compliance(p)) - 40.0 * zd_[k] +
+                      1e-9 * l.point_W[0] + 1e-7 * (l.point_W[1] - l.point_W[2]) + 1e-3 * l.in_contact + 1e-6 * l.time_s;
+            zd_[k] += dt * zdd_[k];
+            z_[k] += dt * zd_[k];
+            fill(out[k], t_next_s, p, l);
+        }
+        t_ = t_next_s;
+        ++steps_;
+        ++calls_;
+    }
+    void finish() override {
+        finished_ = true;
+        ++calls_;
+    }
+    bool finished() const { return finished_; }
+    int calls() const { return calls_; }
+
+private:
+    static std::size_t idx(int p) { return static_cast<std::size_t>(p); }
+    static double compliance(int p) { return 1.0 / (7000.0 + 13.0 * p); }
+    static double equilibrium(int p) { return 1.25 + 0.01 * p; }
+    void fill(PantographOutput& o, double t, int p, const ContactLoad& l) const {
+        const std::size_t k = idx(p);
+        o = PantographOutput{};
+        const double x = 10.0 * (p + 1) + 83.3 * t;
+        const double z = 5.3 + z_[k];
+        o.strip.time_s = t;
+        o.strip.p_a_W[0] = x + 1e-12 * l.point_W[0];
+        o.strip.p_a_W[1] = -0.8;
+        o.strip.p_a_W[2] = z + 0.1 * std::sin(l.point_W[1]);
+        o.strip.p_b_W[0] = x - 1e-12 * l.point_W[0];
+        o.strip.p_b_W[1] = 0.8;
+        o.strip.p_b_W[2] = z - 0.1 * std::sin(l.point_W[1]);
+        for (double* v : {o.strip.v_a_W, o.strip.v_b_W}) {
+            v[0] = 83.3;
+            v[1] = 1e-3 * l.force_W[1];
+            v[2] = zd_[k];
+        }
+        const double tilt = 1e-4 * l.force_W[1];
+        o.strip.n_W[0] = 0.0;
+        o.strip.n_W[1] = std::sin(tilt);
+        o.strip.n_W[2] = std::cos(tilt);
+        o.base_position_m = x;
+        o.head_height_m = z_[k];
+        o.head_compliance_m_per_N = compliance(p);
+        o.equilibrium_head_height_m = equilibrium(p);
+        o.stages = 3;
+        for (int i = 0; i < o.stages; ++i) {
+            o.stage_height_m[i] = z_[k] * (i + 1) / 3.0 + 1e-6 * l.in_contact;
+            o.stage_velocity_m_s[i] = zd_[k] * (i + 1) / 3.0;
+            o.stage_acceleration_m_s2[i] = zdd_[k] * (i + 1) / 3.0 - 1e-9 * l.force_W[0];
+        }
+    }
+
+    int n_, throw_at_step_;
+    double t_ = 0.0;
+    int steps_ = 0, calls_ = 0;
+    bool finished_ = false;
+    std::vector<double> z_, zd_, zdd_;
+};
+
+// The FE side's loads at FE time t from the last MB outputs (a penalty contact, awkward bits mixed in).
+std::vector<ContactLoad> fe_loads(int step, double t, std::span<const PantographOutput> out) {
+    std::vector<ContactLoad> loads(out.size());
+    for (std::size_t p = 0; p < out.size(); ++p) {
+        ContactLoad& l = loads[p];
+        l.time_s = t;
+        const double pen = out[p].head_height_m - out[p].equilibrium_head_height_m + 0.017;
+        l.force_W[0] = (step % 11 == 0) ? -0.0 : 0.3 * std::sin(0.1 * step);
+        l.force_W[1] = 5e-324 * (step % 3) - 0.2 * static_cast<double>(p);  // subnormal bits
+        l.force_W[2] = pen > 0.0 ? -5e4 * pen : 0.0;                          // on the strip: down
+        l.point_W[0] = out[p].base_position_m + 1e-3 * step;
+        l.point_W[1] = 0.2 * std::sin(0.05 * step + static_cast<double>(p));
+        l.point_W[2] = out[p].strip.p_a_W[2];
+        l.in_contact = pen > 0.0 ? 1 + (step % 2) : 0;
+    }
+    return loads;
+}
+
+bool same_bits(std::span<const PantographOutput> a, std::span<const PantographOutput> b) {
+    return a.size() == b.size() && std::memcmp(a.data(), b.data(), a.size_bytes()) == 0;
+}
+
+}  // namespace
+
+TEST(ShmChannel, ProtocolRecordsRoundTripThroughTheChannel) {
+    constexpr int kPantographs = 3;
+    constexpr int kSteps = 1000;
+    constexpr double dt = 2e-3;
+    const auto n = static_cast<std::size_t>(kPantographs);
+    static_assert(request_bytes(kPantographs) == RCOSIM_REQUEST_BYTES(kPantographs));
+    static_assert(reply_bytes(kPantographs) == RCOSIM_REPLY_BYTES(kPantographs));
+
+    {  // a full run: describe, start, kSteps steps, finish
+        ShmChannel fe = ShmChannel::create(kPantographs, request_bytes(n), reply_bytes(n));
+        const std::string name = fe.name();
+        EXPECT_EQ(fe.header()->payload_bytes[RCOSIM_DIR_FE_TO_MB], 16u + 64u * n);
+        EXPECT_EQ(fe.header()->payload_bytes[RCOSIM_DIR_MB_TO_FE], 408u * n);
+        const pid_t child = fork_child([&] {
+            ShmChannel mb = ShmChannel::open(name, kPantographs, request_bytes(n), reply_bytes(n));
+            FakeMb fake(kPantographs);
+            serve_mb(mb, fake);
+            return fake.finished() && fake.calls() == kSteps + 3 ? 0 : 3;
+        });
+        fe.expect_peer(child);
+        ShmMbProxy remote(fe, kPantographs);
+        FakeMb local(kPantographs);
+        EXPECT_EQ(remote.pantographs(), kPantographs);
+
+        std::vector<PantographOutput> got(n), want(n);
+        int mismatches = 0, bad_time = 0;
+        remote.describe(got);
+        local.describe(want);
+        EXPECT_TRUE(same_bits(got, want)) << "describe";
+        EXPECT_EQ(got[1].head_compliance_m_per_N, 1.0 / 7013.0);
+        EXPECT_EQ(got[2].equilibrium_head_height_m, 1.25 + 0.02);
+
+        const std::vector<ContactLoad> start_loads = fe_loads(0, 0.0, want);
+        remote.start(0.0, start_loads, got);
+        local.start(0.0, start_loads, want);
+        EXPECT_TRUE(same_bits(got, want)) << "start";
+
+        double t = 0.0;
+        for (int i = 1; i <= kSteps; ++i) {
+            const std::vector<ContactLoad> loads = fe_loads(i, t, want);  // loads at the previous FE time
+            const double t_next = i * dt;
+            remote.step_to(t_next, loads, got);
+            local.step_to(t_next, loads, want);
+            if (!same_bits(got, want)) ++mismatches;
+            for (const PantographOutput& o : got)
+                if (o.strip.time_s != t_next) ++bad_time;
+            t = t_next;
+        }
+        EXPECT_GT(std::abs(want[0].stage_velocity_m_s[2]) + std::abs(want[0].head_height_m - 1.25), 0.0);
+        remote.finish();
+        EXPECT_EQ(mismatches, 0);
+        EXPECT_EQ(bad_time, 0);
+        EXPECT_EQ(fe.sent(), static_cast<std::uint64_t>(kSteps + 3));
+        EXPECT_EQ(fe.received(), static_cast<std::uint64_t>(kSteps + 3));
+        EXPECT_EQ(fe.header()->status[RCOSIM_SIDE_FE], RCOSIM_STATUS_FINISHED);
+        EXPECT_EQ(wait_exit(child), 0);
+        EXPECT_EQ(fe.header()->status[RCOSIM_SIDE_MB], RCOSIM_STATUS_FINISHED);
+    }
+
+    {  // the MB subsystem throws in step_to: the FE side's call throws with its message
+        constexpr int kThrowAt = 5;
+        ShmChannel fe = ShmChannel::create(kPantographs, request_bytes(n), reply_bytes(n));
+        const std::string name = fe.name();
+        const pid_t child = fork_child([&] {
+            ShmChannel mb = ShmChannel::open(name, kPantographs, request_bytes(n), reply_bytes(n));
+            FakeMb fake(kPantographs, kThrowAt);
+            try {
+                serve_mb(mb, fake);
+            } catch (const std::runtime_error& e) {  // serve_mb reports it to the FE side and rethrows
+                return std::string(e.what()) == "fake MB: pantograph 1 diverged at step 5" ? 0 : 4;
+            }
+            return 5;
+        });
+        fe.expect_peer(child);
+        ShmMbProxy remote(fe, kPantographs);
+        std::vector<PantographOutput> out(n);
+        remote.describe(out);
+        remote.start(0.0, fe_loads(0, 0.0, out), out);
+        int completed = 0;
+        std::string msg;
+        try {
+            for (int i = 1; i <= 100; ++i) {
+                remote.step_to(i * dt, fe_loads(i, (i - 1) * dt, out), out);
+                ++completed;
+            }
+            ADD_FAILURE() << "no error from the MB side";
+        } catch (const ShmError& e) {
+            EXPECT_EQ(e.kind(), ShmError::Kind::peer_failed) << e.what();
+            msg = e.what();
+        }
+        EXPECT_EQ(completed, kThrowAt);
+        EXPECT_NE(msg.find("fake MB: pantograph 1 diverged at step 5"), std::string::npos) << msg;
+        EXPECT_NE(msg.find("the MB side (pid " + std::to_string(child) + ") failed"), std::string::npos) << msg;
+        EXPECT_EQ(wait_exit(child), 0);
+    }
+    EXPECT_TRUE(leftovers(getpid()).empty());
+}
+
 // ---- layout checks -------------------------------------------------------------------------------------
 
 namespace {
@@ -346,9 +580,12 @@ TEST(ShmChannel, LayoutMismatchIsRefusedNamingTheField) {
     EXPECT_NE(e.find("58 43 4f"), std::string::npos) << e;  // what the region has
     h->magic[0] = 'R';
 
-    h->layout_version = 2;
+    h->layout_version = RCOSIM_SHM_LAYOUT_VERSION + 1;
     e = open_error(name, 2, 136, 264);
-    EXPECT_NE(e.find("'layout_version' differs: the region has 2, this side expects 1"), std::string::npos) << e;
+    EXPECT_NE(e.find("'layout_version' differs: the region has " + std::to_string(RCOSIM_SHM_LAYOUT_VERSION + 1) +
+                     ", this side expects " + std::to_string(RCOSIM_SHM_LAYOUT_VERSION)),
+              std::string::npos)
+        << e;
     h->layout_version = RCOSIM_SHM_LAYOUT_VERSION;
 
     h->header_bytes = 512;
