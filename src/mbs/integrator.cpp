@@ -12,6 +12,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <string>
 
 namespace railcosim::mbs {
 
@@ -99,7 +101,10 @@ void MbIntegrator::check(int flag, const char* what, double t) const {
         impl_->error = nullptr;
         std::rethrow_exception(e);
     }
-    throw NumericalError(fmt::format("mbs: CVODE {} failed with {} at t = {:.9g} s", what, CVodeGetReturnFlagName(flag), t));
+    char* name = CVodeGetReturnFlagName(flag);  // malloc'd by SUNDIALS
+    const std::string flag_name = name ? name : "unknown flag";
+    std::free(name);
+    throw NumericalError(fmt::format("mbs: CVODE {} failed with {} (flag {}) at t = {:.9g} s", what, flag_name, flag, t));
 }
 
 namespace {
@@ -145,6 +150,9 @@ MbIntegrator::MbIntegrator(const MbModel& model, MbState initial, Options option
     void* cv = im.cvode.get();
     check(CVodeInit(cv, &Impl::rhs, initial.t, im.y.get()), "CVodeInit", initial.t);
     check(CVodeSetUserData(cv, &im), "CVodeSetUserData", initial.t);
+    // CVODE's own messages would go to stderr; every failure is reported as a NumericalError.
+    check(CVodeSetErrHandlerFn(cv, [](int, const char*, const char*, char*, void*) {}, nullptr), "CVodeSetErrHandlerFn",
+          initial.t);
     check(CVodeSVtolerances(cv, opt_.rtol, im.atol.get()), "CVodeSVtolerances", initial.t);
     im.A.reset(SUNDenseMatrix(n, n, ctx));
     im.ls.reset(SUNLinSol_Dense(im.y.get(), im.A.get(), ctx));
