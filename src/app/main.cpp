@@ -1,6 +1,7 @@
 // railcosim command line. Exit codes: 0 success; 1 `validate` found a quantity out of range;
 // 2 bad input (case file or command line); 3 numerical failure during a run (results kept,
 // marked incomplete); 4 cannot write output; 130/143 interrupted by SIGINT/SIGTERM.
+#include <csignal>
 #include <CLI/CLI.hpp>
 #include <cstdio>
 #include <filesystem>
@@ -8,6 +9,7 @@
 
 #include "app/export.hpp"
 #include "app/pipeline.hpp"
+#include "app/cosim_run.hpp"
 #include "app/report.hpp"
 #include "app/validate.hpp"
 #include "core/error.hpp"
@@ -56,6 +58,10 @@ int main(int argc, char** argv) {
     run->add_flag("--no-report", no_report, "do not write DIR/report.html");
     run->add_flag("--animation", options.animation, "write the VTK series (DIR/catenary.pvd, DIR/pantographs.pvd) for ParaView");
     run->add_option("--scale", options.animation_scale, "displacement scale factor of the animation")->capture_default_str();
+    run->add_option("--cosim", options.cosim,
+                    "how the pantographs are solved: none (with the catenary), in-process or processes (multibody "
+                    "engine, co-simulated; default: simulation.cosim of the case)")
+        ->check(CLI::IsMember({"none", "in-process", "processes"}));
     run->footer("Examples:\n  railcosim run examples/en50318/300kmh.yaml -o out/en50318-300\n"
                 "  railcosim run examples/en50318/300kmh.yaml -o out/anim --animation --scale 20");
 
@@ -67,7 +73,9 @@ int main(int argc, char** argv) {
     validate->add_option("-o,--output", out_dir, "output directory for the runs")->capture_default_str();
     validate->add_flag("-q,--quiet", quiet, "no progress output");
     validate->add_flag("--no-report", no_report, "do not write the runs' report.html");
-    validate->footer("Example: railcosim validate en50318 --json");
+    validate->add_option("--cosim", options.cosim, "none, in-process or processes (as for run)")
+        ->check(CLI::IsMember({"none", "in-process", "processes"}));
+    validate->footer("Example: railcosim validate en50318 --json\n         railcosim validate en50318 --cosim processes");
 
     auto* exp = cli.add_subcommand("export", "Write selected channels of DIR/results.h5 to CSV");
     std::string export_dir, channels, export_out;
@@ -86,6 +94,13 @@ int main(int argc, char** argv) {
     report->footer("Example: railcosim report out/en50318-300\n"
                    "Needs Debian's python3-numpy, python3-matplotlib and python3-h5py (installed by setup.sh).");
 
+    // The MB side of a two-process co-simulation, started by `run --cosim processes` (hidden).
+    auto* peer = cli.add_subcommand("mb-peer", "")->group("");
+    std::string peer_channel, peer_sha;
+    peer->add_option("--channel", peer_channel)->required();
+    peer->add_option("--case-sha256", peer_sha)->required();
+    peer->add_option("case", case_path)->required();
+
     install_stop_signal_handlers();
     try {
         cli.parse(argc, argv);
@@ -95,6 +110,12 @@ int main(int argc, char** argv) {
     }
 
     try {
+        if (*peer) {
+            // Stopping is the FE side's decision: it finishes this side through the channel.
+            std::signal(SIGINT, SIG_IGN);
+            std::signal(SIGTERM, SIG_DFL);
+            return app::run_mb_peer(peer_channel, case_path, peer_sha);
+        }
         if (*check) {
             const app::Prepared p = app::prepare(case_path);
             std::fputs(app::model_summary(p).c_str(), stdout);

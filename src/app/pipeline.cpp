@@ -1,4 +1,5 @@
 #include "app/pipeline.hpp"
+#include "app/cosim_run.hpp"
 
 #include <cmath>
 #include <cstdio>
@@ -129,9 +130,12 @@ std::string model_summary(const Prepared& p) {
     out += fmt::format("dropper tension {:.1f} – {:.1f} N (static)\n", m.init.min_dropper_tension_N,
                        m.init.max_dropper_tension_N);
     out += fmt::format("pantographs     {}\n", c.pantographs.size());
-    for (const PantographConfig& pc : c.pantographs)
-        out += fmt::format("  {}: {} stages, static force {:.1f} N, offset {:.1f} m\n", pc.name, pc.stages.size(),
-                           pc.static_force, pc.offset);
+    for (const PantographConfig& pc : c.pantographs) {
+        const std::string kind = pc.model == "multibody" ? std::string("multibody (docs/multibody-pantograph.md)")
+                                                          : fmt::format("{} stages", pc.stages.size());
+        out += fmt::format("  {}: {}, static force {:.1f} N, offset {:.1f} m\n", pc.name, kind, pc.static_force,
+                           pc.offset);
+    }
     return out;
 }
 
@@ -181,8 +185,11 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
     if (options.verbose) std::fputs(model_summary(prep).c_str(), stderr);
     Progress progress(fmt::format("run {}", std::filesystem::path(case_path).filename().string()),
                       quiet ? Progress::Mode::Quiet : Progress::Mode::Auto);
-    const models::RunResult r = models::run_pantograph_catenary(
-        prep.kase, *prep.track, prep.catenary, [&](double done, double total) { progress.update(done, total); });
+    const std::string cosim = options.cosim.empty() ? prep.kase.simulation.cosim : options.cosim;
+    const models::ProgressFn on_progress = [&](double done, double total) { progress.update(done, total); };
+    const models::RunResult r =
+        cosim == "none" ? models::run_pantograph_catenary(prep.kase, *prep.track, prep.catenary, on_progress)
+                        : run_cosimulated(prep, cosim, case_path, on_progress);
     progress.finish();
     if (options.verbose) {
         const models::RunStats& st = r.stats;
@@ -191,6 +198,9 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
                      "iterations per step; %.2f s wall for %.3f s simulated (real-time factor %.2f)\n",
                      st.steps, st.dt_s * 1e3, st.solves, st.influence_columns, st.unconverged_steps,
                      st.max_iterations_used, st.wall_s, st.simulated_s, st.simulated_s > 0 ? st.wall_s / st.simulated_s : 0.0);
+        if (st.mb_steps > 0)
+            std::fprintf(stderr, "MB side: %ld CVODE steps, %ld right-hand sides, %ld Jacobians, %ld projections\n",
+                         st.mb_steps, st.mb_rhs_evals, st.mb_jac_evals, st.mb_projections);
     }
     // The 20 Hz filter once per pantograph: for the statistics, the CSV and results.h5.
     std::vector<std::vector<double>> filtered;

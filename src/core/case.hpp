@@ -146,6 +146,12 @@ struct SimulationConfig {
     double hht_alpha = -0.05;       // α of HHT-α, in [−1/3, 0] (only with integrator: hht)
     double tolerance = 1e-9;        // m, displacement tolerance of the per-step nonlinear iterations
     int max_iterations = 20;        // per step
+    // How the pantographs are solved (thesis ch. 8): "none" — the lumped pantographs solved together
+    // with the catenary (monolithic reference); "in-process" — on the multibody engine, co-simulated
+    // in this process; "processes" — on the multibody engine in a second process, through shared
+    // memory. The command line's --cosim overrides it.
+    std::string cosim = "none";
+    double mb_relative_tolerance = 1e-8;  // CVODE relative tolerance of the MB side (docs/mbs.md)
 };
 
 struct AnalysisConfig {

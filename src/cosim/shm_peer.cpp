@@ -119,8 +119,11 @@ void serve_mb(ShmChannel& channel, MbSubsystem& local) {
                 return;
             }
         }
-    } catch (const ShmError&) {
-        throw;  // the channel itself failed: nothing more to tell the peer through it
+    } catch (const ShmError& e) {
+        // A protocol error is this side's verdict on what it received: tell the FE side. Any other
+        // channel failure (peer gone, timeout) leaves nothing to tell it through the channel.
+        if (e.kind() == ShmError::Kind::protocol) channel.mark_failed(e.what());
+        throw;
     } catch (const std::exception& e) {
         channel.mark_failed(e.what());
         throw;

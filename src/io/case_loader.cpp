@@ -485,7 +485,13 @@ PantographConfig read_pantograph(const Ctx& ctx, const Field& f, std::size_t ind
               }),
               "must be at most 64 letters, digits, '_' or '-' (it names output files)");
     }
-    if (const Field* x = m.find("model")) p.model = choice(ctx, *x, {"lumped"});
+    if (const Field* x = m.find("model")) p.model = choice(ctx, *x, {"lumped", "multibody"});
+    if (p.model == "multibody") {
+        // The documented example mechanism (docs/multibody-pantograph.md): no stage data.
+        if (const Field* x = m.find("stages"))
+            ctx.fail(x->line(), x->path, "applies only to model: lumped (model multibody is the mechanism of "
+                                         "docs/multibody-pantograph.md)");
+    } else {
     const Field& sf = m.require("stages");
     const auto stages = sequence(ctx, sf, "a list of stages, lowest first, each { mass, stiffness, damping }");
     if (stages.empty()) ctx.fail(sf.line(), sf.path, "needs at least one stage { mass, stiffness, damping }");
@@ -498,6 +504,7 @@ PantographConfig read_pantograph(const Ctx& ctx, const Field& f, std::size_t ind
         st.stiffness = positive(ctx, sm.require("stiffness"), dim::stiffness);
         opt_non_negative(ctx, sm, "damping", dim::damping, st.damping);
         p.stages.push_back(st);
+    }
     }
     p.static_force = positive(ctx, m.require("static_force"), dim::force, "the static uplift pushes the strip up");
     if (const Field* x = m.find("roof_height")) {
@@ -539,7 +546,7 @@ void read_contact(const Ctx& ctx, const Field& f, ContactConfig& c) {
 
 void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const CatenaryConfig& cat) {
     Map m(ctx, f, {"speed", "time_step", "start_position", "end_position", "tolerance", "max_iterations", "integrator",
-                   "hht_alpha"});
+                   "hht_alpha", "cosim", "mb_relative_tolerance"});
     const Field& sp = m.require("speed");
     s.speed = positive(ctx, sp, dim::velocity);
     const double c = std::sqrt(cat.contact_wire.tension / cat.contact_wire.mass_per_length);
@@ -577,6 +584,12 @@ void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const 
         check(ctx, *x, s.integrator == "hht", "is only allowed with integrator: hht");
         s.hht_alpha = quantity(ctx, *x, dim::dimensionless);
         check(ctx, *x, s.hht_alpha >= -1.0 / 3.0 && s.hht_alpha <= 0.0, "must lie in [-1/3, 0]");
+    }
+    if (const Field* x = m.find("cosim")) s.cosim = choice(ctx, *x, {"none", "in-process", "processes"});
+    if (const Field* x = m.find("mb_relative_tolerance")) {
+        s.mb_relative_tolerance = quantity(ctx, *x, dim::dimensionless);
+        check(ctx, *x, s.mb_relative_tolerance >= 1e-12 && s.mb_relative_tolerance <= 1e-3,
+              "must lie in [1e-12, 1e-3]");
     }
 }
 
@@ -894,15 +907,17 @@ std::string write_case(const Case& c) {
         e << BeginMap;
         e << Key << "name" << Value << p.name;
         e << Key << "model" << Value << p.model;
-        e << Key << "stages" << Value << YAML::BeginSeq;
-        for (const auto& s : p.stages) {
-            e << YAML::Flow << BeginMap;
-            e << Key << "mass" << Value << q(s.mass, "kg");
-            e << Key << "stiffness" << Value << q(s.stiffness, "N/m");
-            e << Key << "damping" << Value << q(s.damping, "N*s/m");
-            e << EndMap;
+        if (p.model == "lumped") {
+            e << Key << "stages" << Value << YAML::BeginSeq;
+            for (const auto& s : p.stages) {
+                e << YAML::Flow << BeginMap;
+                e << Key << "mass" << Value << q(s.mass, "kg");
+                e << Key << "stiffness" << Value << q(s.stiffness, "N/m");
+                e << Key << "damping" << Value << q(s.damping, "N*s/m");
+                e << EndMap;
+            }
+            e << YAML::EndSeq;
         }
-        e << YAML::EndSeq;
         e << Key << "static_force" << Value << q(p.static_force, "N");
         e << Key << "roof_height" << Value << q(p.roof_height, "m");
         e << Key << "strip_length" << Value << q(p.strip_length, "m");
@@ -933,6 +948,8 @@ std::string write_case(const Case& c) {
     e << Key << "max_iterations" << Value << s.max_iterations;
     e << Key << "integrator" << Value << s.integrator;
     if (s.integrator == "hht") e << Key << "hht_alpha" << Value << units::shortest(s.hht_alpha);
+    e << Key << "cosim" << Value << s.cosim;
+    e << Key << "mb_relative_tolerance" << Value << units::shortest(s.mb_relative_tolerance);
     e << EndMap;
 
     const AnalysisConfig& a = c.analysis;

@@ -200,8 +200,14 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     } else {
         std::vector<LumpedPantograph> pantos;
         for (std::size_t p = 0; p < np; ++p)
+            if (c.pantographs[p].model != "lumped")
+                throw InputError(c.pantographs[p].source.file, c.pantographs[p].source.line,
+                                 c.pantographs[p].source.key + ".model",
+                                 "model " + c.pantographs[p].model + " runs only on the multibody engine: use "
+                                 "simulation.cosim: in-process or processes (or --cosim)");
+        for (std::size_t p = 0; p < np; ++p)
             pantos.emplace_back(c.pantographs[p], track, V, s_start[p], dt,
-                                equilibrium_head_height(c, c.pantographs[p], cat.contact_wire_radius));
+                                equilibrium_head_height(c, c.pantographs[p]));
         side = std::make_unique<MonolithicSide>(std::move(pantos));
     }
     std::vector<double> start_force(np, 0.0);
@@ -606,7 +612,8 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
 }
 }  // namespace
 
-double equilibrium_head_height(const Case& c, const PantographConfig& pc, double contact_wire_radius_m) {
+double equilibrium_head_height(const Case& c, const PantographConfig& pc) {
+    const double contact_wire_radius_m = std::sqrt(c.catenary.contact_wire.area / M_PI);  // as models/catenary.cpp
     return c.catenary.contact_wire_height - pc.roof_height - contact_wire_radius_m +
            static_penetration(contact_law(c.contact), pc.static_force);
 }

@@ -40,6 +40,8 @@ struct RunStats {
     double wall_s = 0.0, simulated_s = 0.0, initialisation_s = 0.0;
     double dt_s = 0.0;
     int dofs = 0;
+    // Co-simulated in this process: the MB side's CVODE counters, summed over the pantographs.
+    long mb_steps = 0, mb_rhs_evals = 0, mb_jac_evals = 0, mb_projections = 0;
 };
 
 struct RunResult {
@@ -70,6 +72,6 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
 // Strip height above the base at which pantograph pc is in equilibrium with a contact force equal
 // to its static uplift, the contact wire at its design height (the penetration of the contact law
 // included).
-double equilibrium_head_height(const Case& c, const PantographConfig& pc, double contact_wire_radius_m);
+double equilibrium_head_height(const Case& c, const PantographConfig& pc);
 
 }  // namespace railcosim::models

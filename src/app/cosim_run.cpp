@@ -1,0 +1,118 @@
+#include "app/cosim_run.hpp"
+
+#include <fmt/format.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <thread>
+
+#include "core/error.hpp"
+#include "cosim/shm_peer.hpp"
+#include "io/case_loader.hpp"
+#include "io/csv.hpp"
+#include "models/mb_pantograph.hpp"
+
+extern char** environ;
+
+namespace railcosim::app {
+namespace {
+
+double fe_step(const Case& c) { return c.simulation.time_step > 0.0 ? c.simulation.time_step : models::default_time_step(c); }
+
+// The track is owned by Prepared; the MB side's paths only borrow it for the run.
+std::shared_ptr<const geometry::TrackGeometry> borrow(const geometry::TrackGeometry& t) {
+    return std::shared_ptr<const geometry::TrackGeometry>(&t, [](const geometry::TrackGeometry*) {});
+}
+
+// Starts `railcosim mb-peer` (this same executable) in its own process group, so that a Ctrl-C at
+// the terminal reaches only the FE side, which then finishes the MB side through the channel.
+pid_t spawn_peer(const std::string& channel, const std::string& case_path, const std::string& sha) {
+    std::vector<std::string> args = {"railcosim", "mb-peer", "--channel", channel, "--case-sha256", sha, case_path};
+    std::vector<char*> argv;
+    for (auto& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawnattr_t attr;
+    posix_spawnattr_init(&attr);
+    posix_spawnattr_setpgroup(&attr, 0);
+    posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETPGROUP);
+    pid_t pid = 0;
+    const int rc = posix_spawn(&pid, "/proc/self/exe", nullptr, &attr, argv.data(), environ);
+    posix_spawnattr_destroy(&attr);
+    if (rc != 0) throw std::runtime_error(fmt::format("cannot start the MB process: {}", std::strerror(rc)));
+    return pid;
+}
+
+// Waits up to `timeout` for the child, then kills it; returns its wait status.
+int reap(pid_t pid, std::chrono::milliseconds timeout) {
+    const auto until = std::chrono::steady_clock::now() + timeout;
+    int status = 0;
+    for (;;) {
+        const pid_t r = waitpid(pid, &status, WNOHANG);
+        if (r == pid) return status;
+        if (r < 0) return 0;
+        if (std::chrono::steady_clock::now() > until) {
+            kill(pid, SIGKILL);
+            waitpid(pid, &status, 0);
+            return status;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+}
+
+}  // namespace
+
+models::RunResult run_cosimulated(const Prepared& prep, const std::string& mode, const std::string& case_path,
+                                  const models::ProgressFn& progress) {
+    const Case& c = prep.kase;
+    if (mode == "in-process") {
+        models::MbPantographs mb(c, borrow(*prep.track), fe_step(c));
+        models::RunResult r = models::run_pantograph_catenary(c, *prep.track, prep.catenary, mb, progress);
+        const mbs::MbIntegrator::Stats st = mb.stats();
+        r.stats.mb_steps = st.steps;
+        r.stats.mb_rhs_evals = st.rhs_evals;
+        r.stats.mb_jac_evals = st.jac_evals;
+        r.stats.mb_projections = st.projections;
+        return r;
+    }
+    RAILCOSIM_CHECK(mode == "processes", "unknown co-simulation mode " + mode);
+    const std::size_t n = c.pantographs.size();
+    cosim::ShmChannel ch = cosim::ShmChannel::create(static_cast<std::uint32_t>(n), cosim::request_bytes(n),
+                                                     cosim::reply_bytes(n));
+    const pid_t child = spawn_peer(ch.name(), case_path, io::sha256_hex(c.text));
+    ch.expect_peer(child);
+    try {
+        cosim::ShmMbProxy proxy(ch, static_cast<int>(n));
+        models::RunResult r = models::run_pantograph_catenary(c, *prep.track, prep.catenary, proxy, progress);
+        const int status = reap(child, std::chrono::seconds(5));
+        if (!(WIFEXITED(status) && WEXITSTATUS(status) == 0))
+            throw NumericalError(fmt::format("the MB process (pid {}) {} after the run", child,
+                                             cosim::liveness::describe_wait_status(status)));
+        return r;
+    } catch (...) {
+        ch.mark_failed("the FE side stopped on an error");
+        reap(child, std::chrono::seconds(5));
+        throw;
+    }
+}
+
+int run_mb_peer(const std::string& channel_name, const std::string& case_path, const std::string& case_sha256) {
+    // No PR_SET_PDEATHSIG: if the FE side dies, the channel's liveness check (parent_watch) notices
+    // within one poll slice and this side stops with an error that says so.
+    const Case c = io::load_case(case_path);
+    if (io::sha256_hex(c.text) != case_sha256)
+        throw InputError(case_path, 0, "", "the case file changed between the FE side and the MB side loading it");
+    const std::unique_ptr<geometry::TrackGeometry> track = make_track(c);
+    models::MbPantographs mb(c, borrow(*track), fe_step(c));
+    const std::size_t n = c.pantographs.size();
+    cosim::ShmChannel ch = cosim::ShmChannel::open(channel_name, static_cast<std::uint32_t>(n), cosim::request_bytes(n),
+                                                   cosim::reply_bytes(n));
+    cosim::serve_mb(ch, mb);
+    return 0;
+}
+
+}  // namespace railcosim::app
