@@ -99,6 +99,12 @@ if(RAILCOSIM_BENCH)
     target_link_libraries(railcosim_bench PRIVATE railcosim_app benchmark::benchmark)
     target_compile_definitions(railcosim_bench PRIVATE RAILCOSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
   endif()
+  # Co-simulation overhead: runs the railcosim command line in its three --cosim modes.
+  add_executable(railcosim_bench_cosim ${CMAKE_SOURCE_DIR}/bench/cosim/bench_cosim.cpp)
+  target_link_libraries(railcosim_bench_cosim PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(railcosim_bench_cosim PRIVATE RAILCOSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             RAILCOSIM_BINARY="$<TARGET_FILE:railcosim>")
+  add_dependencies(railcosim_bench_cosim railcosim)
 endif()
 
 # The malformed-case corpus under ASan/UBSan, and a libFuzzer target for the case loader with a

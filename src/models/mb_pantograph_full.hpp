@@ -69,8 +69,10 @@ struct FullPantographData {
     // ---- force elements --------------------------------------------------------------------
     double head_stiffness_N_m = 6045.0;  // [V] CX k3 (thesis Table 12.1); brief 5–7 kN/m
     double head_damping_N_s_m = 10.0;    // [V] CX c3 (thesis Table 12.1)
-    double actuator_stiffness_N_m = 89656.0;  // [A] bellows stiffness giving 160 N/m at the strip at 1.25 m
-                                              //     (benchmark k1, thesis Table 16.4) with the geometric −58.5 N/m
+    double actuator_stiffness_N_m = 199100.0; // [A] bellows stiffness giving a frame stiffness of 160 N/m at the
+                                              //     strip at 1.25 m (benchmark k1, thesis Table 16.4), measured on
+                                              //     this model by static equilibria at F0 ± 1 N and ± 5 N:
+                                              //     k_frame = −65 N/m + 1.130e-3·k_bellows (docs/multibody-pantograph.md §4)
     double actuator_damping_N_s_m = 88367.0;  // [A] gives 100 N·s/m at the strip at 1.25 m (benchmark c1, Table 16.4)
     double gravity_m_s2 = 9.81;               // the mbs default
 };

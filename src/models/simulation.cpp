@@ -73,6 +73,9 @@ public:
     virtual ~PantographSide() = default;
     virtual double head_compliance(std::size_t p) const = 0;
     virtual double equilibrium_head_height(std::size_t p) const = 0;
+    // Strip heights above the base of every pantograph at rest under contact forces F (N, along the
+    // strip normal): the pantographs' side of the coupled static start.
+    virtual void static_heights(const std::vector<double>& force_N, std::vector<double>& height_m) = 0;
     // Static equilibrium under the start forces (loads at t = 0); fills the outputs at t = 0.
     virtual void start(std::span<const cosim::ContactLoad> loads) = 0;
     // Start of step to t_next: the loads are the committed ones at the previous FE time.
@@ -83,6 +86,9 @@ public:
     virtual void finish() = 0;
     // Committed state, for records and messages.
     virtual const cosim::PantographOutput& output(std::size_t p) const = 0;
+    // The pantograph as built, at rest at its equilibrium height (co-simulation: from describe());
+    // nullptr when the strip is over the base point (monolithic).
+    virtual const cosim::PantographOutput* design_output(std::size_t) const { return nullptr; }
 };
 
 class MonolithicSide final : public PantographSide {
@@ -99,6 +105,12 @@ public:
             trial_[p] = ps_[p];
             fill(p);
         }
+    }
+    void static_heights(const std::vector<double>& force_N, std::vector<double>& height_m) override {
+        // Linear: z = z_0 + K⁻¹ e_head (F_static − F) (models/pantograph.hpp).
+        for (std::size_t p = 0; p < pantos_.size(); ++p)
+            height_m[p] = pantos_[p].equilibrium_head_height() +
+                          pantos_[p].head_compliance() * (pantos_[p].static_force() - force_N[p]);
     }
     void begin_step(double, std::span<const cosim::ContactLoad>) override {}
     cosim::StripKinematics trial_strip(std::size_t p, const cosim::ContactLoad& load) override {
@@ -136,13 +148,28 @@ private:
 
 class CoSimulatedSide final : public PantographSide {
 public:
-    explicit CoSimulatedSide(cosim::MbSubsystem& mb, std::size_t np) : mb_(mb), out_(np), next_(np) {
+    explicit CoSimulatedSide(cosim::MbSubsystem& mb, std::size_t np) : mb_(mb), out_(np), next_(np), design_(np) {
         RAILCOSIM_CHECK(mb.pantographs() == static_cast<int>(np), "the MB side has another number of pantographs");
-        mb_.describe(out_);
+        mb_.describe(design_);
+        out_ = design_;
     }
-    double head_compliance(std::size_t p) const override { return out_[p].head_compliance_m_per_N; }
-    double equilibrium_head_height(std::size_t p) const override { return out_[p].equilibrium_head_height_m; }
+    const cosim::PantographOutput* design_output(std::size_t p) const override { return &design_[p]; }
+    double head_compliance(std::size_t p) const override { return design_[p].head_compliance_m_per_N; }
+    double equilibrium_head_height(std::size_t p) const override { return design_[p].equilibrium_head_height_m; }
     void start(std::span<const cosim::ContactLoad> loads) override { mb_.start(0.0, loads, out_); }
+    void static_heights(const std::vector<double>& force_N, std::vector<double>& height_m) override {
+        // The MB side's own static equilibrium (Start is idempotent), the force at the strip centre
+        // of the pantograph as built: exact for a nonlinear mechanism, where the compliance is only
+        // the slope for the Newton iteration.
+        std::vector<cosim::ContactLoad> loads(design_.size());
+        for (std::size_t p = 0; p < design_.size(); ++p)
+            for (int i = 0; i < 3; ++i) {
+                loads[p].force_W[i] = -force_N[p] * design_[p].strip.n_W[i];
+                loads[p].point_W[i] = 0.5 * (design_[p].strip.p_a_W[i] + design_[p].strip.p_b_W[i]);
+            }
+        mb_.start(0.0, loads, next_);
+        for (std::size_t p = 0; p < design_.size(); ++p) height_m[p] = next_[p].head_height_m;
+    }
     void begin_step(double t_next, std::span<const cosim::ContactLoad> loads) override { mb_.step_to(t_next, loads, next_); }
     cosim::StripKinematics trial_strip(std::size_t p, const cosim::ContactLoad&) override { return next_[p].strip; }
     void commit() override { std::swap(out_, next_); }
@@ -151,7 +178,7 @@ public:
 
 private:
     cosim::MbSubsystem& mb_;
-    std::vector<cosim::PantographOutput> out_, next_;
+    std::vector<cosim::PantographOutput> out_, next_, design_;
 };
 
 }  // namespace
@@ -211,22 +238,32 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         side = std::make_unique<MonolithicSide>(std::move(pantos));
     }
     std::vector<double> start_force(np, 0.0);
+    // Strip of pantograph p at rest at a height h above its base (h = 0: on the roof, to probe the
+    // wire). A co-simulated pantograph describes where its strip is (a real single-arm mechanism
+    // carries it ahead of or behind its base point); the monolithic one has it over the base.
+    auto strip_at = [&](std::size_t p, double h) {
+        contact::StripState st;
+        st.v_a_W = st.v_b_W = Eigen::Vector3d::Zero();
+        if (const cosim::PantographOutput* o = side->design_output(p)) {
+            st.n_W = Eigen::Vector3d(o->strip.n_W[0], o->strip.n_W[1], o->strip.n_W[2]);
+            const Eigen::Vector3d shift = (h - o->equilibrium_head_height_m) * st.n_W;
+            st.p_a_W = Eigen::Vector3d(o->strip.p_a_W[0], o->strip.p_a_W[1], o->strip.p_a_W[2]) + shift;
+            st.p_b_W = Eigen::Vector3d(o->strip.p_b_W[0], o->strip.p_b_W[1], o->strip.p_b_W[2]) + shift;
+            return st;
+        }
+        const PantographConfig& pc = c.pantographs[p];
+        const geometry::TrackFrame f = track.frame(s_start[p]);
+        st.p_a_W = f.to_world({0.0, -0.5 * pc.strip_length, pc.roof_height + h});
+        st.p_b_W = f.to_world({0.0, 0.5 * pc.strip_length, pc.roof_height + h});
+        st.n_W = f.normal();
+        return st;
+    };
     {
         const fem::FactorisedSpd K(sys.K);
         const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sys.n);
         d0 = fem::solve_static(cat.fe, sys, K, zero).d;
         d_unloaded = d0;  // the catenary under gravity and tension alone: reference of the uplift
         // Strip of pantograph p at a height h above its base (h = 0: on the roof, to probe the wire).
-        auto strip_at = [&](std::size_t p, double h) {
-            const PantographConfig& pc = c.pantographs[p];
-            const geometry::TrackFrame f = track.frame(s_start[p]);
-            contact::StripState st;
-            st.p_a_W = f.to_world({0.0, -0.5 * pc.strip_length, pc.roof_height + h});
-            st.p_b_W = f.to_world({0.0, 0.5 * pc.strip_length, pc.roof_height + h});
-            st.v_a_W = st.v_b_W = Eigen::Vector3d::Zero();
-            st.n_W = f.normal();
-            return st;
-        };
         // Coupled static start. Unknowns: the contact forces F_p. The head of pantograph p stands at
         // h_eq + c_p (F_static − F_p) (c_p its static compliance); the wire, under Σ F_q at the contact
         // points, has its lower surface at w_p(F) (a static solve, slack droppers included);
@@ -266,10 +303,11 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
             f_contact.setZero();
             for (std::size_t p = 0; p < np; ++p) f_contact += F[p] * unit[p];
             d0 = fem::solve_static(cat.fe, sys, K, f_contact).d;
+            side->static_heights(F, head_height);
             double worst = 0.0;
             for (std::size_t p = 0; p < np; ++p) {
                 const double fs = c.pantographs[p].static_force, cp = side->head_compliance(p);
-                const double delta = side->equilibrium_head_height(p) + cp * (fs - F[p]) - wire_bottom(p);
+                const double delta = head_height[p] - wire_bottom(p);
                 const double phi = F[p] - contact::contact_force(law, delta, 0.0, 0.0);
                 const double slope = delta > 0.0 ? contact::contact_force_slope(law, delta) : 0.0;
                 worst = std::max(worst, std::abs(phi) / fs);
@@ -284,10 +322,9 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
                 throw NumericalError(fmt::format("static start: the pantograph–catenary equilibrium did not converge "
                                                  "(residual {:.3g} of the static force)", worst));
         }
+        side->static_heights(F, head_height);
         for (std::size_t p = 0; p < np; ++p) {
             start_force[p] = F[p];
-            head_height[p] = side->equilibrium_head_height(p) +
-                             side->head_compliance(p) * (c.pantographs[p].static_force - F[p]);
             const contact::ContactResult r = wire.evaluate(d0, zero, strip_at(p, head_height[p]), memory[p]);
             contact::WireContact::commit(r, memory[p]);
             // A contact that exists from the static start has no impact speed: no hysteresis damping
@@ -299,17 +336,10 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     std::vector<cosim::ContactLoad> load(np), committed_load(np);
     std::vector<contact::ContactResult> contact_res(np);
     for (std::size_t p = 0; p < np; ++p) {
-        const geometry::TrackFrame f = track.frame(s_start[p]);
-        const contact::ContactResult r = wire.evaluate(d0, Eigen::VectorXd::Zero(sys.n), [&] {
-            contact::StripState st;
-            st.p_a_W = f.to_world({0.0, -0.5 * c.pantographs[p].strip_length, c.pantographs[p].roof_height + head_height[p]});
-            st.p_b_W = f.to_world({0.0, 0.5 * c.pantographs[p].strip_length, c.pantographs[p].roof_height + head_height[p]});
-            st.v_a_W = st.v_b_W = Eigen::Vector3d::Zero();
-            st.n_W = f.normal();
-            return st;
-        }(), memory[p]);
+        const contact::StripState st = strip_at(p, head_height[p]);
+        const contact::ContactResult r = wire.evaluate(d0, Eigen::VectorXd::Zero(sys.n), st, memory[p]);
         for (int i = 0; i < 3; ++i) {
-            load[p].force_W[i] = -start_force[p] * f.normal()[i];
+            load[p].force_W[i] = -start_force[p] * st.n_W[i];
             load[p].point_W[i] = r.p_strip_W[i];
         }
         load[p].in_contact = 1;

@@ -11,6 +11,8 @@
 // hidden: `railcosim validate en50318` reports them as FAIL and exits 1.
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
 #include <set>
 
 #include <nlohmann/json.hpp>
@@ -54,4 +56,28 @@ TEST(En50318, ReferenceCaseAgainstAcceptanceRangesAtBothSpeeds) {
     EXPECT_EQ(j["pass"].get<bool>(), all);
     EXPECT_EQ(r.status, all ? 0 : 1);
     std::filesystem::remove_all(out);  // two full results.h5 files (~60 MB each)
+
+    // Co-simulation (thesis §11.2.4: indistinguishable from the pantograph solved with the
+    // catenary): the lumped pantograph on the multibody engine in a second process, through shared
+    // memory. Every statistic within 1 % of the monolithic one at both speeds, and the validation
+    // verdict quantity by quantity the same.
+    const auto rc = railcosim::test::run_cli("validate en50318 --json --cosim processes --no-report --examples " +
+                                             railcosim::test::source("examples") + " -o " + out);
+    ASSERT_FALSE(rc.out.empty()) << rc.err;
+    const auto jc = nlohmann::json::parse(rc.out);
+    for (const char* speed : {"250kmh", "300kmh"}) {
+        ASSERT_EQ(jc[speed]["quantities"].size(), 8u);
+        for (std::size_t k = 0; k < 8; ++k) {
+            const auto& q = j[speed]["quantities"][k];
+            const auto& qc = jc[speed]["quantities"][k];
+            ASSERT_EQ(qc["quantity"], q["quantity"]);
+            const double v = q["value"], vc = qc["value"];
+            EXPECT_NEAR(vc, v, 0.01 * std::abs(v)) << speed << " " << q["quantity"];
+            EXPECT_EQ(qc["pass"].get<bool>(), q["pass"].get<bool>()) << speed << " " << q["quantity"];
+            std::printf("[ cosim ] %s %-30s monolithic %9.3f  co-simulated %9.3f  (%+.3f %%)\n", speed,
+                        q["quantity"].get<std::string>().c_str(), v, vc, v != 0.0 ? 100.0 * (vc - v) / std::abs(v) : 0.0);
+        }
+    }
+    EXPECT_EQ(rc.status, r.status);
+    std::filesystem::remove_all(out);
 }

@@ -1,6 +1,9 @@
 // The example cases run end to end (DESIGN.md §3, "examples are documentation").
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
 
 #include "cli_runner.hpp"
@@ -23,5 +26,85 @@ TEST(Examples, BenchmarkCatenaryMeanForceIsTheEn50367Target) {
     EXPECT_NEAR(p["mean_N"].get<double>(), 157.3, 1.0);
     EXPECT_EQ(p["loss_of_contact_percent"].get<double>(), 0.0);
     EXPECT_TRUE(p["en50367"]["pass"].get<bool>());
+    std::filesystem::remove_all(dir);
+}
+
+namespace {
+std::string example_dir(const std::string& tag) {
+    const auto d = std::filesystem::temp_directory_path() / ("railcosim-example-" + tag + "-" + std::to_string(::getpid()));
+    std::filesystem::remove_all(d);
+    return d.string();
+}
+}  // namespace
+
+// Multiple-pantograph operation on the benchmark catenary (examples/multi-pantograph/): at 400 m
+// spacing on a catenary whose wire ends absorb the waves, the leading pantograph is not disturbed
+// by the trailing one: every statistic of the leading pantograph within 2 % of the single
+// pantograph's on the same catenary and window (the bar). Both pantographs are assessed.
+TEST(Examples, LeadingPantographAt400mMatchesASinglePantograph) {
+    const std::string dir = example_dir("double400");
+    for (const char* c : {"single", "double-400m"}) {
+        const auto r = run_cli("run " + source(std::string("examples/multi-pantograph/") + c + ".yaml") +
+                               " -q --no-report -o " + dir + "/" + c);
+        ASSERT_EQ(r.status, 0) << c << ": " << r.err;
+    }
+    const auto single = nlohmann::json::parse(slurp(dir + "/single/summary.json"))["pantographs"][0];
+    const auto both = nlohmann::json::parse(slurp(dir + "/double-400m/summary.json"))["pantographs"];
+    ASSERT_EQ(both.size(), 2u);
+    EXPECT_EQ(both[0]["name"], "leading");
+    EXPECT_EQ(both[1]["name"], "trailing");
+    for (const auto& p : both) EXPECT_FALSE(p["window_partial"].get<bool>()) << p["name"];
+    for (const char* q : {"mean_N", "std_N", "stat_max_N", "stat_min_N", "max_N", "min_N", "max_uplift_at_support_m"}) {
+        const double s = single[q], l = both[0][q];
+        EXPECT_NEAR(l, s, 0.02 * std::abs(s)) << q;
+        std::printf("[ 400 m ] %-24s single %9.3f  leading %9.3f (%+.2f %%)  trailing %9.3f\n", q, s, l,
+                    100.0 * (l - s) / std::abs(s), both[1][q].get<double>());
+    }
+    std::filesystem::remove_all(dir);
+}
+
+// The other spacings (31, 100, 200 m) in short versions: the first 240 m of each run, both
+// pantographs on the catenary from the start, co-simulated on the multibody engine in a second
+// process for 31 m (the case files themselves run monolithic).
+TEST(Examples, DoublePantographSpacingsRunShort) {
+    const std::string dir = example_dir("spacings");
+    std::filesystem::create_directories(dir);
+    for (const char* d : {"31", "100", "200"}) {
+        std::string text = slurp(source(std::string("examples/multi-pantograph/double-") + d + "m.yaml"));
+        const std::string from = "end_position: \"1240 m\"";
+        ASSERT_NE(text.find(from), std::string::npos);
+        text.replace(text.find(from), from.size(), "end_position: \"540 m\"");
+        const std::string file = dir + "/double-" + d + "m.yaml";
+        { std::ofstream(file) << text; }
+        const std::string cosim = std::string(d) == "31" ? " --cosim processes" : "";
+        const auto r = run_cli("run " + file + " -q --no-report" + cosim + " -o " + dir + "/" + d);
+        ASSERT_EQ(r.status, 0) << d << ": " << r.err;
+        const auto j = nlohmann::json::parse(slurp(dir + "/" + d + "/summary.json"));
+        ASSERT_EQ(j["pantographs"].size(), 2u);
+        EXPECT_TRUE(j["complete"].get<bool>());
+        EXPECT_TRUE(std::filesystem::exists(dir + "/" + d + "/contact_force_leading.csv"));
+        EXPECT_TRUE(std::filesystem::exists(dir + "/" + d + "/contact_force_trailing.csv"));
+    }
+    std::filesystem::remove_all(dir);
+}
+
+// The full multibody pantograph (docs/multibody-pantograph.md) on the benchmark catenary at
+// 300 km/h, co-simulated: it runs to the end with contact kept, and its statistics are those of a
+// pantograph of the benchmark's class (the comparison with the lumped benchmark pantograph is in
+// docs/multibody-pantograph.md; here only what must hold for any sound run is asserted).
+TEST(Examples, FullMultibodyPantographOnTheBenchmarkCatenary) {
+    const std::string dir = example_dir("multibody");
+    const auto r = run_cli("run " + source("examples/benchmark/benchmark-300kmh-multibody.yaml") + " -q --no-report -o " + dir);
+    ASSERT_EQ(r.status, 0) << r.err;
+    const auto j = nlohmann::json::parse(slurp(dir + "/summary.json"));
+    ASSERT_TRUE(j["complete"].get<bool>());
+    const auto& p = j["pantographs"][0];
+    // The mean contact force equals the static uplift plus the aerodynamic-free dynamic mean: with
+    // no aerodynamic force modelled it stays within 5 % of the static setting 161.31 N.
+    EXPECT_NEAR(p["mean_N"].get<double>(), 161.31, 0.05 * 161.31);
+    EXPECT_GT(p["std_N"].get<double>(), 0.0);
+    std::printf("[ multibody ] Fm %.2f N, sigma %.2f N, max %.2f N, min %.2f N, loss %.3f %%, uplift %.1f mm\n",
+                p["mean_N"].get<double>(), p["std_N"].get<double>(), p["max_N"].get<double>(), p["min_N"].get<double>(),
+                p["loss_of_contact_percent"].get<double>(), 1e3 * p["max_uplift_at_support_m"].get<double>());
     std::filesystem::remove_all(dir);
 }
