@@ -188,7 +188,7 @@ void MbIntegrator::advance_to(double t_out, MbState& out) {
     }
     to_state(N_VGetArrayPointer(y), t_out, out);
     t_last_ = t_out;
-    if (model_.num_constraints() > 0 && model_.position_violation(out) > projection_threshold(out)) {
+    if (model_.num_constraints() > 0 && model_.position_violation(out, impl_->ws) > projection_threshold(out)) {
         model_.assemble(out);
         const Stats before = stats();
         base_.steps = before.steps;

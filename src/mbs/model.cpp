@@ -4,6 +4,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <utility>
 
@@ -25,12 +26,8 @@ Matrix3d skew(const Vector3d& a) {
 }
 
 // Kinematics of one body (or ground) at the current state.
-struct Kin {
-    Vector3d r = Vector3d::Zero();    // centre of mass, W
-    Vector3d rd = Vector3d::Zero();   // its velocity, W
-    Vector3d w = Vector3d::Zero();    // ω', body frame
-    Matrix3d A = Matrix3d::Identity();
-};
+using Kin = MbModel::BodyKinematics;
+const Kin kGroundKin{};
 
 Quaterniond quat_of(const VectorXd& q, int b) {
     const auto o = static_cast<Eigen::Index>(7 * b);
@@ -442,15 +439,20 @@ void put(MatrixXd& jac, int row, int body, const Row6& J) {
 }  // namespace
 
 // Fills Φ, Φ_q, ν and (if gamma != nullptr) γ for all constraint rows.
+// kin: the bodies' kinematics at s (MbModel::body_kinematics); cache: optional per-definition
+// cache of the last path point (the difference-quotient Jacobian evaluates many right-hand sides
+// at the same t, hence the same L).
 static void eval_constraints(const std::vector<std::shared_ptr<const MbModel::ConstraintDef>>& cons, const MbState& s,
+                             const std::vector<Kin>& kin, std::vector<MbModel::Workspace::PathCache>* cache,
                              VectorXd& phi, MatrixXd& jac, VectorXd& nu, VectorXd* gamma) {
     using Kind = MbModel::ConstraintDef::Kind;
     jac.setZero();
     const double t = s.t;
-    for (const auto& cp : cons) {
-        const auto& c = *cp;
+    for (std::size_t ci = 0; ci < cons.size(); ++ci) {
+        const auto& c = *cons[ci];
         const int r = c.row;
-        const Kin ki = kin_of(s, c.bi), kj = kin_of(s, c.bj);
+        const Kin& ki = c.bi < 0 ? kGroundKin : kin[static_cast<std::size_t>(c.bi)];
+        const Kin& kj = c.bj < 0 ? kGroundKin : kin[static_cast<std::size_t>(c.bj)];
         switch (c.kind) {
         case Kind::Point: {
             const Vector3d Si = ki.A * c.si, Sj = kj.A * c.sj;
@@ -496,7 +498,20 @@ static void eval_constraints(const std::vector<std::shared_ptr<const MbModel::Co
         }
         case Kind::Path: {
             const double L = c.f.value(t), Ld = c.f.rate(t), Ldd = c.f.accel(t);
-            const PathPoint pp = c.path->at(L);
+            PathPoint local;
+            const PathPoint* ppp = &local;
+            if (cache) {
+                MbModel::Workspace::PathCache& pc = (*cache)[ci];
+                if (!pc.valid || pc.L != L) {
+                    pc.point = c.path->at(L);
+                    pc.L = L;
+                    pc.valid = true;
+                }
+                ppp = &pc.point;
+            } else {
+                local = c.path->at(L);
+            }
+            const PathPoint& pp = *ppp;
             const Vector3d S = ki.A * c.si;
             const Vector3d h = pp.g + pp.R * c.offset, dh = pp.dg + pp.dR * c.offset, ddh = pp.ddg + pp.ddR * c.offset;
             phi.segment<3>(r) = ki.r + S - h;
@@ -532,7 +547,26 @@ void MbModel::constraints(const MbState& s, VectorXd& phi, MatrixXd& jac, Vector
     nu.resize(m_);
     jac.resize(m_, 6 * num_bodies());
     if (gamma) gamma->resize(m_);
-    eval_constraints(constraints_, s, phi, jac, nu, gamma);
+    std::vector<Kin> kin;
+    body_kinematics(s, kin);
+    eval_constraints(constraints_, s, kin, nullptr, phi, jac, nu, gamma);
+}
+
+void MbModel::body_kinematics(const MbState& s, std::vector<BodyKinematics>& kin) const {
+    kin.resize(static_cast<std::size_t>(num_bodies()));
+    for (int b = 0; b < num_bodies(); ++b) kin[static_cast<std::size_t>(b)] = kin_of(s, b);
+}
+
+double MbModel::position_violation(const MbState& s, Workspace& ws) const {
+    if (m_ == 0) return 0.0;
+    if (ws.jac.rows() != m_ || ws.jac.cols() != 6 * num_bodies() || ws.path_cache.size() != constraints_.size()) {
+        const KktSolver keep = ws.solver;
+        ws = make_workspace();
+        ws.solver = keep;
+    }
+    body_kinematics(s, ws.kin);
+    eval_constraints(constraints_, s, ws.kin, &ws.path_cache, ws.phi, ws.jac, ws.nu, nullptr);
+    return ws.phi.norm();
 }
 
 double MbModel::position_violation(const MbState& s) const {
@@ -580,7 +614,7 @@ double MbModel::gravity_potential(const MbState& s) const {
 
 MbModel::Workspace MbModel::make_workspace() const {
     Workspace ws;
-    const int n = 6 * num_bodies();
+    const int nb = num_bodies(), n = 6 * nb;
     ws.phi.resize(m_);
     ws.nu.resize(m_);
     ws.gamma.resize(m_);
@@ -592,6 +626,30 @@ MbModel::Workspace MbModel::make_workspace() const {
     ws.cod = Eigen::CompleteOrthogonalDecomposition<MatrixXd>(n + m_, n + m_);
     ws.lambda.resize(m_);
     ws.wrenches.reserve(8);
+    const auto unb = static_cast<std::size_t>(nb);
+    ws.kin.resize(unb);
+    ws.body_rows.assign(unb, {});
+    for (const auto& cp : constraints_)
+        for (const int b : {cp->bi, cp->bj})
+            if (b >= 0)
+                for (int k = 0; k < cp->rows(); ++k) ws.body_rows[static_cast<std::size_t>(b)].push_back(cp->row + k);
+    ws.Jb.resize(unb);
+    ws.Wb.resize(unb);
+    ws.inertia_inv.resize(unb);
+    for (std::size_t b = 0; b < unb; ++b) {
+        auto& rows = ws.body_rows[b];
+        std::sort(rows.begin(), rows.end());
+        rows.erase(std::unique(rows.begin(), rows.end()), rows.end());
+        ws.Jb[b].resize(static_cast<Eigen::Index>(rows.size()), 6);
+        ws.Wb[b].resize(static_cast<Eigen::Index>(rows.size()), 6);
+        ws.inertia_inv[b] = bodies_[b].inertia_B.inverse();
+    }
+    ws.S.resize(m_, m_);
+    ws.llt = Eigen::LLT<MatrixXd>(m_);
+    ws.a.resize(n);
+    ws.c.resize(m_);
+    ws.resid.resize(m_);
+    ws.path_cache.assign(constraints_.size(), {});
     return ws;
 }
 
@@ -611,7 +669,15 @@ void apply_moment(VectorXd& g, int body, const Kin& k, const Vector3d& N_W) {
 }  // namespace
 
 void MbModel::applied_forces(const MbState& s, const std::vector<ExternalWrench>& ext, VectorXd& g) const {
+    std::vector<Kin> kin;
+    body_kinematics(s, kin);
+    applied_forces(s, kin, ext, g);
+}
+
+void MbModel::applied_forces(const MbState& s, const std::vector<Kin>& kin, const std::vector<ExternalWrench>& ext,
+                             VectorXd& g) const {
     using Kind = ForceDef::Kind;
+    const auto kin_at = [&kin](int b) -> const Kin& { return b < 0 ? kGroundKin : kin[static_cast<std::size_t>(b)]; };
     const int nb = num_bodies();
     g.resize(6 * nb);
     for (int i = 0; i < nb; ++i) {
@@ -622,11 +688,11 @@ void MbModel::applied_forces(const MbState& s, const std::vector<ExternalWrench>
     }
     for (const auto& fp : forces_) {
         const ForceDef& f = *fp;
-        const Kin ki = kin_of(s, f.bi);
+        const Kin& ki = kin_at(f.bi);
         switch (f.kind) {
         case Kind::Spring:
         case Kind::Nonlinear: {
-            const Kin kj = kin_of(s, f.bj);
+            const Kin& kj = kin_at(f.bj);
             const Vector3d pi = ki.r + ki.A * f.si, pj = kj.r + kj.A * f.sj;
             const Vector3d vi = ki.rd + ki.A * ki.w.cross(f.si), vj = kj.rd + kj.A * kj.w.cross(f.sj);
             const Vector3d d = pj - pi;
@@ -643,7 +709,7 @@ void MbModel::applied_forces(const MbState& s, const std::vector<ExternalWrench>
             break;
         }
         case Kind::Bushing: {
-            const Kin kj = kin_of(s, f.bj);
+            const Kin& kj = kin_at(f.bj);
             const Matrix3d Ci = ki.A * f.Ri, Cj = kj.A * f.Rj;
             const Vector3d oi = ki.r + ki.A * f.si, oj = kj.r + kj.A * f.sj;
             const Vector3d voi = ki.rd + ki.A * ki.w.cross(f.si), voj = kj.rd + kj.A * kj.w.cross(f.sj);
@@ -672,7 +738,7 @@ void MbModel::applied_forces(const MbState& s, const std::vector<ExternalWrench>
     for (const ExternalWrench& w : ext) {
         if (w.body < 0 || w.body >= nb)
             throw NumericalError(fmt::format("mbs: external wrench on body {} (model has {} bodies) at t = {:g} s", w.body, nb, s.t));
-        const Kin k = kin_of(s, w.body);
+        const Kin& k = kin_at(w.body);
         apply_force(g, w.body, k, w.point_W, w.force_W);
         apply_moment(g, w.body, k, w.moment_W);
     }
@@ -681,19 +747,104 @@ void MbModel::applied_forces(const MbState& s, const std::vector<ExternalWrench>
 void MbModel::accelerations(const MbState& s, const WrenchFn& wrench, double alpha, double beta, Workspace& ws,
                             VectorXd& vdot) const {
     const int nb = num_bodies(), n = 6 * nb;
+    if (ws.kin.size() != static_cast<std::size_t>(nb) || ws.jac.rows() != m_ || ws.jac.cols() != n ||
+        ws.path_cache.size() != constraints_.size()) {
+        const KktSolver keep = ws.solver;
+        ws = make_workspace();
+        ws.solver = keep;
+    }
+    body_kinematics(s, ws.kin);
     ws.wrenches.clear();
     if (wrench) wrench(s.t, s, ws.wrenches);
-    applied_forces(s, ws.wrenches, ws.g);
+    applied_forces(s, ws.kin, ws.wrenches, ws.g);
     vdot.resize(n);
     if (m_ == 0) {
         for (int i = 0; i < nb; ++i) {
-            const Body& b = bodies_[static_cast<std::size_t>(i)];
-            vdot.segment<3>(6 * i) = ws.g.segment<3>(6 * i) / b.mass_kg;
-            vdot.segment<3>(6 * i + 3) = b.inertia_B.llt().solve(Vector3d(ws.g.segment<3>(6 * i + 3)));
+            const auto ui = static_cast<std::size_t>(i);
+            vdot.segment<3>(6 * i) = ws.g.segment<3>(6 * i) / bodies_[ui].mass_kg;
+            vdot.segment<3>(6 * i + 3).noalias() = ws.inertia_inv[ui] * ws.g.segment<3>(6 * i + 3);
         }
         return;
     }
-    eval_constraints(constraints_, s, ws.phi, ws.jac, ws.nu, &ws.gamma);
+    eval_constraints(constraints_, s, ws.kin, &ws.path_cache, ws.phi, ws.jac, ws.nu, &ws.gamma);
+    // Constraint right-hand side c = γ − 2α(Φ_q v − ν) − β²Φ.
+    ws.c.noalias() = ws.jac * s.v;
+    ws.c = ws.gamma - 2.0 * alpha * (ws.c - ws.nu) - beta * beta * ws.phi;
+    if (ws.solver != KktSolver::Cod) {
+        if (ws.solver == KktSolver::Auto && ws.rank_state == 0) {
+            // Rank of Φ_q (rows): a redundant model keeps the decomposition (minimum-norm λ).
+            Eigen::ColPivHouseholderQR<MatrixXd> qr(ws.jac.transpose());
+            qr.setThreshold(1e-10);
+            ws.rank_state = qr.rank() == m_ ? 1 : 2;
+        }
+        if (ws.solver == KktSolver::Schur || ws.rank_state == 1) {
+            if (solve_schur(ws, vdot)) {
+                ++ws.schur_solves;
+                return;
+            }
+            ++ws.schur_fallbacks;
+            ws.rank_state = 0;  // re-check the rank at the next call
+        }
+    }
+    solve_cod(s, ws, vdot);
+    ++ws.cod_solves;
+}
+
+// Schur complement of the augmented system (M block diagonal, SPD):
+//   S λ = Φ_q M⁻¹ g − c,  S = Φ_q M⁻¹ Φ_qᵀ,  v̇ = M⁻¹ (g − Φ_qᵀ λ).
+// S is accumulated body by body over the constraint rows touching the body; Cholesky (LLT).
+// Returns false (nothing usable written) if S is not numerically positive definite: a pivot
+// L_kk² below 1e-9 S_kk (Φ_q nearly rank deficient), a non-finite value, or a residual
+// ‖Φ_q v̇ − c‖ above the decomposition path's bound.
+bool MbModel::solve_schur(Workspace& ws, VectorXd& vdot) const {
+    const int nb = num_bodies();
+    ws.S.setZero();
+    for (int b = 0; b < nb; ++b) {
+        const auto ub = static_cast<std::size_t>(b);
+        const double minv = 1.0 / bodies_[ub].mass_kg;
+        const Matrix3d& Jinv = ws.inertia_inv[ub];
+        ws.a.segment<3>(6 * b) = minv * ws.g.segment<3>(6 * b);
+        ws.a.segment<3>(6 * b + 3).noalias() = Jinv * ws.g.segment<3>(6 * b + 3);
+        const std::vector<int>& rows = ws.body_rows[ub];
+        const auto r = static_cast<Eigen::Index>(rows.size());
+        if (r == 0) continue;
+        auto& Jb = ws.Jb[ub];
+        auto& Wb = ws.Wb[ub];
+        for (Eigen::Index i = 0; i < r; ++i) Jb.row(i) = ws.jac.block<1, 6>(rows[static_cast<std::size_t>(i)], 6 * b);
+        Wb.leftCols<3>() = minv * Jb.leftCols<3>();
+        Wb.rightCols<3>().noalias() = Jb.rightCols<3>() * Jinv;  // J'⁻¹ symmetric
+        for (Eigen::Index i = 0; i < r; ++i) {
+            const int ri = rows[static_cast<std::size_t>(i)];
+            for (Eigen::Index j = 0; j <= i; ++j) ws.S(ri, rows[static_cast<std::size_t>(j)]) += Wb.row(i).dot(Jb.row(j));
+        }
+    }
+    ws.llt.compute(ws.S);  // reads the lower triangle
+    if (ws.llt.info() != Eigen::Success) return false;
+    const auto& L = ws.llt.matrixLLT();
+    for (int k = 0; k < m_; ++k) {
+        const double d = L(k, k) * L(k, k);
+        if (!(d >= 1e-9 * ws.S(k, k))) return false;
+    }
+    ws.lambda.noalias() = ws.jac * ws.a;
+    ws.lambda -= ws.c;
+    ws.llt.solveInPlace(ws.lambda);
+    for (int b = 0; b < nb; ++b) {
+        const auto ub = static_cast<std::size_t>(b);
+        Eigen::Matrix<double, 6, 1> f = Eigen::Matrix<double, 6, 1>::Zero();  // M_b⁻¹ (Φ_qᵀ λ)_b
+        const std::vector<int>& rows = ws.body_rows[ub];
+        for (std::size_t i = 0; i < rows.size(); ++i)
+            f += ws.lambda[rows[i]] * ws.Wb[ub].row(static_cast<Eigen::Index>(i)).transpose();
+        vdot.segment<6>(6 * b) = ws.a.segment<6>(6 * b) - f;
+    }
+    ws.resid.noalias() = ws.jac * vdot;
+    ws.resid -= ws.c;
+    const double res = ws.resid.norm();
+    const double scale = std::sqrt(ws.g.squaredNorm() + ws.c.squaredNorm());
+    return std::isfinite(res) && res <= 1e-6 * (1.0 + scale);
+}
+
+void MbModel::solve_cod(const MbState& s, Workspace& ws, VectorXd& vdot) const {
+    const int nb = num_bodies(), n = 6 * nb;
     ws.kkt.setZero();
     for (int i = 0; i < nb; ++i) {
         const Body& b = bodies_[static_cast<std::size_t>(i)];
@@ -703,7 +854,7 @@ void MbModel::accelerations(const MbState& s, const WrenchFn& wrench, double alp
     ws.kkt.block(n, 0, m_, n) = ws.jac;
     ws.kkt.block(0, n, n, m_) = ws.jac.transpose();
     ws.rhs.head(n) = ws.g;
-    ws.rhs.tail(m_) = ws.gamma - 2.0 * alpha * (ws.jac * s.v - ws.nu) - beta * beta * ws.phi;
+    ws.rhs.tail(m_) = ws.c;
     ws.cod.compute(ws.kkt);
     ws.sol = ws.cod.solve(ws.rhs);
     const double res = (ws.kkt * ws.sol - ws.rhs).norm();

@@ -185,13 +185,51 @@ public:
     double kinetic_energy(const MbState& s) const;       // J
     double gravity_potential(const MbState& s) const;    // J, −Σ m gᵀ r
 
+    // Kinematics of one body at a state: r, ṙ (W), ω' (body frame), A = R_WB from p/|p|.
+    struct BodyKinematics {
+        Eigen::Vector3d r = Eigen::Vector3d::Zero(), rd = Eigen::Vector3d::Zero(), w = Eigen::Vector3d::Zero();
+        Eigen::Matrix3d A = Eigen::Matrix3d::Identity();
+    };
+
+    // How accelerations() solves the augmented system (docs/mbs.md §1, "KKT solve").
+    //  Auto:  the Schur complement S = Φ_q M⁻¹ Φ_qᵀ with a Cholesky factorisation when Φ_q has full
+    //         row rank, else the complete orthogonal decomposition of the augmented matrix. The
+    //         rank is checked (ColPivHouseholderQR of Φ_qᵀ) at the first call and cached in the
+    //         workspace — the assumption is that a model's redundancy does not change in time —
+    //         and re-checked after any call whose Cholesky pivots degrade (min L_kk²/S_kk < 1e-9):
+    //         such a call is solved by the decomposition instead.
+    //  Schur: always try the Schur complement first (still falls back on degraded pivots).
+    //  Cod:   always the complete orthogonal decomposition (the reference path).
+    enum class KktSolver { Auto, Schur, Cod };
+
     // Preallocated work space for the dynamics (one per integrator; not shared between threads).
+    // Only valid for the model that made it (make_workspace); accelerations() re-makes a
+    // workspace of the wrong size.
     struct Workspace {
         Eigen::VectorXd phi, nu, gamma, g, rhs, sol;
         Eigen::MatrixXd jac, kkt;
         Eigen::CompleteOrthogonalDecomposition<Eigen::MatrixXd> cod;
         std::vector<ExternalWrench> wrenches;
         Eigen::VectorXd lambda;
+
+        KktSolver solver = KktSolver::Auto;
+        long schur_solves = 0, cod_solves = 0, schur_fallbacks = 0;  // counters of accelerations()
+
+        // ---- implementation (filled by make_workspace) -------------------------------------
+        int rank_state = 0;  // 0: not checked, 1: Φ_q full row rank (Schur), 2: redundant (COD)
+        std::vector<BodyKinematics> kin;                              // per body, this state
+        std::vector<std::vector<int>> body_rows;                      // constraint rows touching body b
+        std::vector<Eigen::Matrix<double, Eigen::Dynamic, 6>> Jb, Wb; // Φ_q rows of body b; Jb M_b⁻¹
+        std::vector<Eigen::Matrix3d> inertia_inv;                     // J'_b⁻¹
+        Eigen::MatrixXd S;
+        Eigen::LLT<Eigen::MatrixXd> llt;
+        Eigen::VectorXd a, c, resid;  // M⁻¹g; constraint right-hand side; Φ_q v̇ − c
+        struct PathCache {
+            bool valid = false;
+            double L = 0.0;
+            PathPoint point;
+        };
+        std::vector<PathCache> path_cache;  // per constraint definition: the last L → PathPoint
     };
     Workspace make_workspace() const;
 
@@ -199,6 +237,9 @@ public:
     // callback (may be empty) is called once with (t, s). Also leaves λ in ws.lambda.
     void accelerations(const MbState& s, const WrenchFn& wrench, double alpha, double beta, Workspace& ws,
                        Eigen::VectorXd& vdot) const;
+
+    // ‖Φ‖₂ using the workspace (no allocation).
+    double position_violation(const MbState& s, Workspace& ws) const;
 
     // Generalised applied force g (6 nb): forces, gravity, external wrenches and the gyroscopic
     // term −ω̃'J'ω' (so with v = 0 it is the static load).
@@ -244,6 +285,11 @@ private:
     void check_body(int b, const std::string& what) const;
     void check_pair(int bi, int bj, const std::string& what) const;
     int add_rows(ConstraintDef c);
+    void body_kinematics(const MbState& s, std::vector<BodyKinematics>& kin) const;
+    void applied_forces(const MbState& s, const std::vector<BodyKinematics>& kin, const std::vector<ExternalWrench>& ext,
+                        Eigen::VectorXd& g) const;
+    void solve_cod(const MbState& s, Workspace& ws, Eigen::VectorXd& vdot) const;
+    bool solve_schur(Workspace& ws, Eigen::VectorXd& vdot) const;
 
     std::vector<Body> bodies_;
     std::vector<std::shared_ptr<const ConstraintDef>> constraints_;
