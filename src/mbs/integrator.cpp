@@ -4,11 +4,13 @@
 
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_dense.h>
+#include <sundials/sundials_linearsolver.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sundials/sundials_context.h>
 
 #include <fmt/format.h>
+
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
@@ -32,6 +34,65 @@ struct LsDel {
 };
 struct CvDel {
     void operator()(void* m) const { CVodeFree(&m); }
+};
+
+// Dense direct linear solver for CVODE's Newton matrix I − γJ on Eigen's partial-pivoting LU
+// (row pivoting by the largest magnitude, as LAPACK getrf / SUNLinSol_Dense, but blocked and
+// vectorised: the 13 nb × 13 nb solves were a quarter of the cost of a step with SUNDIALS'
+// column loops). Deterministic: no threads, fixed operation order. An exactly zero pivot is
+// reported as SUNLS_LUFACT_FAIL (recoverable: CVODE retries with a smaller step), as the
+// SUNDIALS dense solver does.
+struct EigenLu {
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+    Eigen::VectorXd b;
+    sunindextype last_flag = 0;
+
+    static EigenLu& of(SUNLinearSolver S) { return *static_cast<EigenLu*>(S->content); }
+
+    static SUNLinearSolver create(sunindextype n, SUNContext ctx) {
+        SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+        if (!S) return nullptr;
+        S->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+        S->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+        S->ops->setup = &EigenLu::setup;
+        S->ops->solve = &EigenLu::solve;
+        S->ops->lastflag = [](SUNLinearSolver L) { return of(L).last_flag; };
+        S->ops->free = [](SUNLinearSolver L) {
+            if (!L) return SUNLS_SUCCESS;
+            delete static_cast<EigenLu*>(L->content);
+            L->content = nullptr;
+            SUNLinSolFreeEmpty(L);
+            return SUNLS_SUCCESS;
+        };
+        auto* c = new EigenLu;
+        c->lu = Eigen::PartialPivLU<Eigen::MatrixXd>(static_cast<Eigen::Index>(n));
+        c->b.resize(static_cast<Eigen::Index>(n));
+        S->content = c;
+        return S;
+    }
+
+    static int setup(SUNLinearSolver S, SUNMatrix A) {
+        EigenLu& c = of(S);
+        const auto n = static_cast<Eigen::Index>(SUNDenseMatrix_Rows(A));
+        c.lu.compute(Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(A), n, n));
+        const auto& U = c.lu.matrixLU();
+        for (Eigen::Index k = 0; k < n; ++k)
+            if (!(U(k, k) != 0.0) || !std::isfinite(U(k, k))) {
+                c.last_flag = static_cast<sunindextype>(k + 1);
+                return SUNLS_LUFACT_FAIL;
+            }
+        c.last_flag = SUNLS_SUCCESS;
+        return SUNLS_SUCCESS;
+    }
+
+    static int solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
+        EigenLu& c = of(S);
+        const Eigen::Index n = c.b.size();
+        c.b = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n);  // x and b may alias
+        Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(x), n) = c.lu.solve(c.b);
+        c.last_flag = SUNLS_SUCCESS;
+        return SUNLS_SUCCESS;
+    }
 };
 }  // namespace
 
@@ -155,7 +216,7 @@ MbIntegrator::MbIntegrator(const MbModel& model, MbState initial, Options option
           initial.t);
     check(CVodeSVtolerances(cv, opt_.rtol, im.atol.get()), "CVodeSVtolerances", initial.t);
     im.A.reset(SUNDenseMatrix(n, n, ctx));
-    im.ls.reset(SUNLinSol_Dense(im.y.get(), im.A.get(), ctx));
+    im.ls.reset(EigenLu::create(n, ctx));
     if (!im.A || !im.ls) throw NumericalError("mbs: dense matrix / linear solver creation failed");
     check(CVodeSetLinearSolver(cv, im.ls.get(), im.A.get()), "CVodeSetLinearSolver", initial.t);
     check(CVodeSetMaxOrd(cv, opt_.max_order), "CVodeSetMaxOrd", initial.t);
