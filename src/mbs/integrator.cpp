@@ -3,6 +3,7 @@
 #include "core/error.hpp"
 
 #include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_linearsolver.h>
 #include <sunmatrix/sunmatrix_dense.h>
@@ -187,6 +188,9 @@ MbIntegrator::MbIntegrator(const MbModel& model, MbState initial, Options option
                                      initial.q.size(), initial.v.size()));
     if (!(opt_.rtol > 0.0) || !(opt_.atol_position > 0.0) || !(opt_.atol_velocity > 0.0) || opt_.max_step < 0.0)
         throw InputError("mbs integrator", 0, "options", "tolerances must be positive and max_step ≥ 0");
+    if (opt_.lsetup_frequency < -1 || opt_.jacobian_frequency < -1)
+        throw InputError("mbs integrator", 0, "options",
+                         "lsetup_frequency and jacobian_frequency must be ≥ −1 (−1 auto, 0 CVODE's default)");
     if (opt_.assemble_initial) model_.assemble(initial);
     Impl& im = *impl_;
     im.owner = this;
@@ -223,6 +227,11 @@ MbIntegrator::MbIntegrator(const MbModel& model, MbState initial, Options option
     check(CVodeSetMaxNumSteps(cv, opt_.max_steps_per_call), "CVodeSetMaxNumSteps", initial.t);
     if (opt_.max_step > 0.0) check(CVodeSetMaxStep(cv, opt_.max_step), "CVodeSetMaxStep", initial.t);
     if (opt_.initial_step > 0.0) check(CVodeSetInitStep(cv, opt_.initial_step), "CVodeSetInitStep", initial.t);
+    const bool short_steps = opt_.max_step > 0.0 && opt_.max_step <= 1e-3;
+    const long msbp = opt_.lsetup_frequency >= 0 ? opt_.lsetup_frequency : short_steps ? 50 : 0;
+    const long msbj = opt_.jacobian_frequency >= 0 ? opt_.jacobian_frequency : short_steps ? 200 : 0;
+    if (msbp > 0) check(CVodeSetLSetupFrequency(cv, msbp), "CVodeSetLSetupFrequency", initial.t);
+    if (msbj > 0) check(CVodeSetJacEvalFrequency(cv, msbj), "CVodeSetJacEvalFrequency", initial.t);
 }
 
 MbIntegrator::~MbIntegrator() = default;

@@ -47,6 +47,16 @@ struct MbIntegratorOptions {
     // world origin, e.g. 10 km along a track) from triggering a projection at every output.
     double projection_threshold = 1e-6;
     bool assemble_initial = true;        // assemble the initial state (positions and velocities)
+    // Reuse of the Newton matrix I − γJ (docs/mbs.md §2, "Newton matrix reuse").
+    // lsetup_frequency: steps between linear-solver setups (CVODE msbp); jacobian_frequency:
+    // steps before the saved J is re-evaluated at a setup (msbj). 0 = CVODE's defaults (20, 51).
+    // −1 (default) = auto: 50 and 200 if 0 < max_step ≤ 1 ms (co-simulation: the step is pinned
+    // to the FE step and J is at most 50 ms old at 0.25 ms), else CVODE's defaults (with large
+    // steps an old J costs more error-test failures than it saves). CVODE still sets up at once
+    // when γ changes by > 30 % and re-evaluates J after a Newton convergence failure, and the
+    // local error test does not depend on the Newton matrix.
+    long lsetup_frequency = -1;
+    long jacobian_frequency = -1;
 };
 
 struct MbIntegratorStats {

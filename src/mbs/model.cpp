@@ -645,6 +645,9 @@ MbModel::Workspace MbModel::make_workspace() const {
         ws.inertia_inv[b] = bodies_[b].inertia_B.inverse();
     }
     ws.S.resize(m_, m_);
+    std::size_t max_rows = 0;
+    for (const auto& rows : ws.body_rows) max_rows = std::max(max_rows, rows.size());
+    ws.Sb.resize(static_cast<Eigen::Index>(max_rows), static_cast<Eigen::Index>(max_rows));
     ws.llt = Eigen::LLT<MatrixXd>(m_);
     ws.a.resize(n);
     ws.c.resize(m_);
@@ -813,9 +816,11 @@ bool MbModel::solve_schur(Workspace& ws, VectorXd& vdot) const {
         for (Eigen::Index i = 0; i < r; ++i) Jb.row(i) = ws.jac.block<1, 6>(rows[static_cast<std::size_t>(i)], 6 * b);
         Wb.leftCols<3>() = minv * Jb.leftCols<3>();
         Wb.rightCols<3>().noalias() = Jb.rightCols<3>() * Jinv;  // J'⁻¹ symmetric
-        for (Eigen::Index i = 0; i < r; ++i) {
-            const int ri = rows[static_cast<std::size_t>(i)];
-            for (Eigen::Index j = 0; j <= i; ++j) ws.S(ri, rows[static_cast<std::size_t>(j)]) += Wb.row(i).dot(Jb.row(j));
+        auto Sb = ws.Sb.topLeftCorner(r, r);
+        Sb.noalias() = Wb * Jb.transpose();
+        for (Eigen::Index j = 0; j < r; ++j) {
+            const int rj = rows[static_cast<std::size_t>(j)];
+            for (Eigen::Index i = j; i < r; ++i) ws.S(rows[static_cast<std::size_t>(i)], rj) += Sb(i, j);
         }
     }
     ws.llt.compute(ws.S);  // reads the lower triangle

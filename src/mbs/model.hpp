@@ -221,7 +221,7 @@ public:
         std::vector<std::vector<int>> body_rows;                      // constraint rows touching body b
         std::vector<Eigen::Matrix<double, Eigen::Dynamic, 6>> Jb, Wb; // Φ_q rows of body b; Jb M_b⁻¹
         std::vector<Eigen::Matrix3d> inertia_inv;                     // J'_b⁻¹
-        Eigen::MatrixXd S;
+        Eigen::MatrixXd S, Sb;  // Schur complement; one body's contribution
         Eigen::LLT<Eigen::MatrixXd> llt;
         Eigen::VectorXd a, c, resid;  // M⁻¹g; constraint right-hand side; Φ_q v̇ − c
         struct PathCache {
