@@ -698,3 +698,156 @@ TEST(MbsPathMotion, TrackPathOnCurvedTrack) {
     EXPECT_LT(r.max_ori, 5e-6);
     EXPECT_LT(r.end_pos, 1e-7);
 }
+
+// ---- KKT solve: Schur complement vs complete orthogonal decomposition -------------------------
+
+namespace {
+
+struct KktResult {
+    VectorXd vdot, lambda;
+    MbModel::Workspace ws;
+};
+
+KktResult solve_with(const MbModel& m, const MbState& s, const WrenchFn& w, MbModel::KktSolver solver) {
+    KktResult r;
+    r.ws = m.make_workspace();
+    r.ws.solver = solver;
+    m.accelerations(s, w, 10.0, 10.0, r.ws, r.vdot);
+    r.lambda = r.ws.lambda;
+    return r;
+}
+
+// A lumped pantograph on a circle (the base on the path-motion constraint, three stages on
+// prismatic joints along the base normal, spring-dampers between them, a contact wrench on the
+// head), and a spatial chain with every joint and driver type: both with Φ_q of full row rank.
+MbModel lumped_on_circle(int& head) {
+    MbModel m;
+    auto path = std::make_shared<CirclePath>(Vector3d(0, 0, 4.05), 500.0, 0.1);
+    const PathPoint p0 = path->at(0.0);
+    const int base = m.add_body(make_body("base", 1.0, p0.g, Vector3d(1, 1, 1), Quaterniond(p0.R)));
+    m.add_path_motion("path", base, Vector3d::Zero(), path, Prescribed::linear(0.0, 300 / 3.6));
+    const double mass[3] = {6.0, 9.0, 7.5}, k[3] = {160.0, 15500.0, 7000.0}, c[3] = {100.0, 0.1, 45.0};
+    int below = base;
+    for (int i = 0; i < 3; ++i) {
+        const int b = m.add_body(make_body("stage" + std::to_string(i), mass[i], p0.g + 0.4 * (i + 1) * p0.R.col(2),
+                                           Vector3d(0.1, 0.1, 0.1), Quaterniond(p0.R)));
+        m.add_prismatic("guide" + std::to_string(i), base, Marker(), b, Marker());
+        m.add_spring_damper("spring" + std::to_string(i), below, Vector3d::Zero(), b, Vector3d::Zero(),
+                            SpringDamper{0.3, k[i], c[i], i == 0 ? -160.0 : 0.0});
+        below = head = b;
+    }
+    return m;
+}
+
+MbModel spatial_chain() {
+    const Marker ma(Vector3d(0.5, 0, 0)), mb(Vector3d(-0.5, 0, 0));
+    const Marker ua = Marker::z_axis(Vector3d(0.5, 0, 0), Vector3d(0, 0, 1));
+    const Marker ub = Marker::z_axis(Vector3d(-0.5, 0, 0), Vector3d(1, 0, 0));
+    MbModel m;
+    m.add_body(make_body("a", 2.0, Vector3d(0, 0, 0), Vector3d(0.1, 0.2, 0.3)));
+    m.add_body(make_body("b", 3.0, Vector3d(1, 0, 0), Vector3d(0.3, 0.2, 0.1)));
+    m.add_body(make_body("c", 0.5, Vector3d(2, 0, 0), Vector3d(0.01, 0.02, 0.015)));
+    m.add_body(make_body("d", 4.0, Vector3d(3, 0, 0), Vector3d(0.5, 0.4, 0.3)));
+    m.add_revolute("ground-a", kGround, Marker(Vector3d(-0.5, 0, 0)), 0, Marker(Vector3d(-0.5, 0, 0)));
+    m.add_universal("a-b", 0, ua, 1, ub);
+    m.add_cylindrical("b-c", 1, ma, 2, mb);
+    m.add_translation_driver("b-c drive", 1, ma, 2, mb, Prescribed::sine(0.0, 0.05, 3.0));
+    m.add_spherical("c-d", 2, ma, 3, mb);
+    m.add_rotation_driver("ground-a motor", kGround, Marker(Vector3d(-0.5, 0, 0)), 0, Marker(Vector3d(-0.5, 0, 0)),
+                          Prescribed::linear(0.0, 1.3));
+    m.add_coordinate_driver("d height", 3, Vector3d::Zero(), Vector3d::UnitZ(), Prescribed::sine(0.0, 0.1, 2.0));
+    m.add_spring_damper("a-d", 0, Vector3d(0, 0.1, 0), 3, Vector3d(0, -0.1, 0), SpringDamper{2.5, 300.0, 5.0, 0.0});
+    Bushing bu;
+    bu.k_trans_N_m = Vector3d(1e3, 2e3, 3e3);
+    bu.c_rot_N_m_s_rad = Vector3d(1, 2, 3);
+    m.add_bushing("ground-d", kGround, Marker(Vector3d(3.5, 0, 0)), 3, Marker(Vector3d(0.5, 0, 0)), bu);
+    return m;
+}
+
+double rel_diff(const VectorXd& a, const VectorXd& b) { return (a - b).norm() / b.norm(); }
+
+}  // namespace
+
+// The Schur-complement path (Auto on a model with Φ_q of full row rank) gives the accelerations of
+// the complete orthogonal decomposition of the augmented matrix to rounding: 1e-12 relative, in
+// generic inconsistent states (positions off the constraints, spinning bodies: the Baumgarte
+// terms and γ are all active). λ is unique here too; it is compared at 1e-10 (its rows mix N and
+// N·m, and the decomposition's minimum-norm solve carries the condition number of the 6nb + m
+// matrix).
+TEST(MbsKktSolve, SchurMatchesDecompositionOnNonRedundantModels) {
+    int head = 0;
+    const MbModel lumped = lumped_on_circle(head);
+    const MbModel chain = spatial_chain();
+    const WrenchFn contact = [&](double, const MbState& s, std::vector<ExternalWrench>& w) {
+        w.push_back({head, Vector3d(0, 0, -150.0), lumped.point_position_W(s, head, Vector3d(0.1, 0.2, 0)), Vector3d(0, 1, 0)});
+    };
+    struct Case {
+        const char* name;
+        const MbModel* m;
+        WrenchFn w;
+    };
+    for (const Case& c : {Case{"lumped pantograph on a circle", &lumped, contact}, Case{"spatial chain", &chain, {}}}) {
+        SCOPED_TRACE(c.name);
+        for (double t : {0.0, 0.37, 1.91}) {
+            MbState s0 = c.m->initial_state();
+            s0.t = t;
+            for (const MbState& s : {s0, generic_state(*c.m, t)}) {
+                const KktResult cod = solve_with(*c.m, s, c.w, MbModel::KktSolver::Cod);
+                const KktResult autos = solve_with(*c.m, s, c.w, MbModel::KktSolver::Auto);
+                EXPECT_EQ(cod.ws.cod_solves, 1);
+                EXPECT_EQ(autos.ws.schur_solves, 1);
+                EXPECT_EQ(autos.ws.cod_solves, 0);
+                EXPECT_LE(rel_diff(autos.vdot, cod.vdot), 1e-12) << "t = " << t;
+                EXPECT_LE(rel_diff(autos.lambda, cod.lambda), 1e-10) << "t = " << t;
+                std::printf("  %s, t = %.2f: |Δv̇|/|v̇| = %.2e, |Δλ|/|λ| = %.2e\n", c.name, t, rel_diff(autos.vdot, cod.vdot),
+                            rel_diff(autos.lambda, cod.lambda));
+            }
+        }
+    }
+    // Same state, same workspace: the same bits (the path-point cache and the cached rank check
+    // do not change the result).
+    const MbState s = generic_state(lumped, 0.5);
+    MbModel::Workspace ws = lumped.make_workspace();
+    VectorXd a, b;
+    lumped.accelerations(s, contact, 10.0, 10.0, ws, a);
+    lumped.accelerations(s, contact, 10.0, 10.0, ws, b);
+    EXPECT_EQ(a, b);
+}
+
+// A redundant model (the slider-crank: 21 equations of rank 18) is detected at the first call and
+// keeps the decomposition (minimum-norm λ); forcing the Schur path falls back on the degraded
+// Cholesky pivots and gives the same accelerations. The dynamics of this model are checked
+// against the closed form in MbsSliderCrank.SliderFollowsClosedForm.
+TEST(MbsKktSolve, RedundantModelUsesDecomposition) {
+    const double r = 0.1, l = 0.3;
+    MbModel m;
+    const int crank = m.add_body(make_body("crank", 1.0, Vector3d(r / 2, 0, 0), Vector3d(1e-4, 1e-3, 1e-3)));
+    const int rod = m.add_body(make_body("rod", 2.0, Vector3d(r + l / 2, 0, 0), Vector3d(1e-4, 1.5e-2, 1.5e-2)));
+    const int slider = m.add_body(make_body("slider", 3.0, Vector3d(r + l, 0, 0), Vector3d(1e-3, 1e-3, 1e-3)));
+    m.add_revolute("main bearing", kGround, Marker(), crank, Marker(Vector3d(-r / 2, 0, 0)));
+    m.add_revolute("crank pin", crank, Marker(Vector3d(r / 2, 0, 0)), rod, Marker(Vector3d(-l / 2, 0, 0)));
+    m.add_revolute("gudgeon pin", rod, Marker(Vector3d(l / 2, 0, 0)), slider, Marker());
+    m.add_prismatic("slideway", kGround, Marker::z_axis(Vector3d(r + l, 0, 0), Vector3d::UnitX()), slider,
+                    Marker::z_axis(Vector3d::Zero(), Vector3d::UnitX()));
+    m.add_rotation_driver("motor", kGround, Marker(), crank, Marker(Vector3d(-r / 2, 0, 0)), Prescribed::linear(0.0, 2.0 * kPi));
+    MbState s = m.initial_state();
+    m.assemble(s);
+    const KktResult cod = solve_with(m, s, {}, MbModel::KktSolver::Cod);
+    const KktResult autos = solve_with(m, s, {}, MbModel::KktSolver::Auto);
+    EXPECT_EQ(autos.ws.rank_state, 2);
+    EXPECT_EQ(autos.ws.schur_solves, 0);
+    EXPECT_EQ(autos.ws.cod_solves, 1);
+    EXPECT_EQ(autos.vdot, cod.vdot);
+    const KktResult forced = solve_with(m, s, {}, MbModel::KktSolver::Schur);
+    EXPECT_EQ(forced.ws.schur_fallbacks, 1);
+    EXPECT_EQ(forced.ws.cod_solves, 1);
+    EXPECT_EQ(forced.vdot, cod.vdot);
+    // The integrator on the redundant model: the slider on the closed form after a quarter turn.
+    MbIntegrator::Options opt;
+    opt.max_step = 1e-3;
+    MbIntegrator integ(m, s, opt);
+    MbState out;
+    integ.advance_to(0.125, out);
+    const double th = 2.0 * kPi * 0.125;
+    EXPECT_NEAR(out.q[7 * slider], r * std::cos(th) + std::sqrt(l * l - r * r * std::sin(th) * std::sin(th)), 1e-7);
+}
