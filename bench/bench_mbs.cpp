@@ -13,6 +13,9 @@
 //                         head has a transient to follow). Reported: us per advance ("us/adv").
 //   BM_MbsFullAdvance     the same with the full multibody pantograph (7 bodies, 40 constraints),
 //                         1000 advances.
+//   BM_MbsLumpedAdvanceCvodeNewtonDefaults
+//                         BM_MbsLumpedAdvance with CVODE's own Newton-matrix reuse (lsetup_frequency
+//                         = jacobian_frequency = 0) instead of the engine's auto setting.
 //   BM_MbsLumpedRhs, BM_MbsFullRhs
 //                         one MbModel::accelerations call (one CVODE right-hand side) at the
 //                         assembled initial state.
@@ -86,8 +89,9 @@ std::unique_ptr<Setup> make_setup(bool full) {
     return su;
 }
 
-void run_advances(benchmark::State& state, bool full, int advances) {
+void run_advances(benchmark::State& state, bool full, int advances, bool cvode_newton_defaults = false) {
     const auto su = make_setup(full);
+    if (cvode_newton_defaults) su->opt.lsetup_frequency = su->opt.jacobian_frequency = 0;
     const mbs::MbModel& m = su->pm.model;
     mbs::MbIntegrator::Stats st;
     double z = 0.0, total_s = 0.0;
@@ -117,6 +121,7 @@ void run_advances(benchmark::State& state, bool full, int advances) {
 
 void BM_MbsLumpedAdvance(benchmark::State& state) { run_advances(state, false, 4000); }
 void BM_MbsFullAdvance(benchmark::State& state) { run_advances(state, true, 1000); }
+void BM_MbsLumpedAdvanceCvodeNewtonDefaults(benchmark::State& state) { run_advances(state, false, 4000, true); }
 
 void run_rhs(benchmark::State& state, bool full) {
     const auto su = make_setup(full);
@@ -137,5 +142,6 @@ void BM_MbsFullRhs(benchmark::State& state) { run_rhs(state, true); }
 
 BENCHMARK(BM_MbsLumpedAdvance)->Iterations(3)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MbsFullAdvance)->Iterations(2)->UseManualTime()->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_MbsLumpedAdvanceCvodeNewtonDefaults)->Iterations(3)->UseManualTime()->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_MbsLumpedRhs)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_MbsFullRhs)->Unit(benchmark::kMicrosecond);

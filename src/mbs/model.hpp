@@ -25,9 +25,10 @@
 //   [ Φ_q  0    ] [ λ  ] = [ γ − 2α(Φ_q v − ν) − β² Φ    ]
 //   M_i = diag(m_i I, J'_i);  g_i = [f_i (world) ; n'_i − ω̃'_i J'_i ω'_i (body)].
 // Each constraint row k is written Φ_k(q, t) = 0 with Φ̇_k = Φ_q,k v − ν_k and
-// Φ̈_k = Φ_q,k v̇ − γ_k. Redundant constraints are allowed (the augmented matrix is solved by a
-// complete orthogonal decomposition, minimum-norm λ); an inconsistent or singular system is a
-// NumericalError with the time and the residual.
+// Φ̈_k = Φ_q,k v̇ − γ_k. With Φ_q of full row rank the system is solved through the Schur
+// complement S = Φ_q M⁻¹ Φ_qᵀ (Cholesky); redundant constraints are allowed (then the augmented
+// matrix is solved by a complete orthogonal decomposition, minimum-norm λ; see KktSolver); an
+// inconsistent or singular system is a NumericalError with the time and the residual.
 #pragma once
 
 #include "mbs/path.hpp"
