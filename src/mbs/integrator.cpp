@@ -3,12 +3,15 @@
 #include "core/error.hpp"
 
 #include <cvode/cvode.h>
+#include <cvode/cvode_ls.h>
 #include <nvector/nvector_serial.h>
-#include <sunlinsol/sunlinsol_dense.h>
+#include <sundials/sundials_linearsolver.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sundials/sundials_context.h>
 
 #include <fmt/format.h>
+
+#include <Eigen/LU>
 
 #include <algorithm>
 #include <cmath>
@@ -32,6 +35,65 @@ struct LsDel {
 };
 struct CvDel {
     void operator()(void* m) const { CVodeFree(&m); }
+};
+
+// Dense direct linear solver for CVODE's Newton matrix I − γJ on Eigen's partial-pivoting LU
+// (row pivoting by the largest magnitude, as LAPACK getrf / SUNLinSol_Dense, but blocked and
+// vectorised: the 13 nb × 13 nb solves were a quarter of the cost of a step with SUNDIALS'
+// column loops). Deterministic: no threads, fixed operation order. An exactly zero pivot is
+// reported as SUNLS_LUFACT_FAIL (recoverable: CVODE retries with a smaller step), as the
+// SUNDIALS dense solver does.
+struct EigenLu {
+    Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+    Eigen::VectorXd b;
+    sunindextype last_flag = 0;
+
+    static EigenLu& of(SUNLinearSolver S) { return *static_cast<EigenLu*>(S->content); }
+
+    static SUNLinearSolver create(sunindextype n, SUNContext ctx) {
+        SUNLinearSolver S = SUNLinSolNewEmpty(ctx);
+        if (!S) return nullptr;
+        S->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+        S->ops->getid = [](SUNLinearSolver) { return SUNLINEARSOLVER_CUSTOM; };
+        S->ops->setup = &EigenLu::setup;
+        S->ops->solve = &EigenLu::solve;
+        S->ops->lastflag = [](SUNLinearSolver L) { return of(L).last_flag; };
+        S->ops->free = [](SUNLinearSolver L) {
+            if (!L) return SUNLS_SUCCESS;
+            delete static_cast<EigenLu*>(L->content);
+            L->content = nullptr;
+            SUNLinSolFreeEmpty(L);
+            return SUNLS_SUCCESS;
+        };
+        auto* c = new EigenLu;
+        c->lu = Eigen::PartialPivLU<Eigen::MatrixXd>(static_cast<Eigen::Index>(n));
+        c->b.resize(static_cast<Eigen::Index>(n));
+        S->content = c;
+        return S;
+    }
+
+    static int setup(SUNLinearSolver S, SUNMatrix A) {
+        EigenLu& c = of(S);
+        const auto n = static_cast<Eigen::Index>(SUNDenseMatrix_Rows(A));
+        c.lu.compute(Eigen::Map<const Eigen::MatrixXd>(SUNDenseMatrix_Data(A), n, n));
+        const auto& U = c.lu.matrixLU();
+        for (Eigen::Index k = 0; k < n; ++k)
+            if (!(U(k, k) != 0.0) || !std::isfinite(U(k, k))) {
+                c.last_flag = static_cast<sunindextype>(k + 1);
+                return SUNLS_LUFACT_FAIL;
+            }
+        c.last_flag = SUNLS_SUCCESS;
+        return SUNLS_SUCCESS;
+    }
+
+    static int solve(SUNLinearSolver S, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) {
+        EigenLu& c = of(S);
+        const Eigen::Index n = c.b.size();
+        c.b = Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n);  // x and b may alias
+        Eigen::Map<Eigen::VectorXd>(N_VGetArrayPointer(x), n) = c.lu.solve(c.b);
+        c.last_flag = SUNLS_SUCCESS;
+        return SUNLS_SUCCESS;
+    }
 };
 }  // namespace
 
@@ -126,6 +188,9 @@ MbIntegrator::MbIntegrator(const MbModel& model, MbState initial, Options option
                                      initial.q.size(), initial.v.size()));
     if (!(opt_.rtol > 0.0) || !(opt_.atol_position > 0.0) || !(opt_.atol_velocity > 0.0) || opt_.max_step < 0.0)
         throw InputError("mbs integrator", 0, "options", "tolerances must be positive and max_step ≥ 0");
+    if (opt_.lsetup_frequency < -1 || opt_.jacobian_frequency < -1)
+        throw InputError("mbs integrator", 0, "options",
+                         "lsetup_frequency and jacobian_frequency must be ≥ −1 (−1 auto, 0 CVODE's default)");
     if (opt_.assemble_initial) model_.assemble(initial);
     Impl& im = *impl_;
     im.owner = this;
@@ -155,13 +220,18 @@ MbIntegrator::MbIntegrator(const MbModel& model, MbState initial, Options option
           initial.t);
     check(CVodeSVtolerances(cv, opt_.rtol, im.atol.get()), "CVodeSVtolerances", initial.t);
     im.A.reset(SUNDenseMatrix(n, n, ctx));
-    im.ls.reset(SUNLinSol_Dense(im.y.get(), im.A.get(), ctx));
+    im.ls.reset(EigenLu::create(n, ctx));
     if (!im.A || !im.ls) throw NumericalError("mbs: dense matrix / linear solver creation failed");
     check(CVodeSetLinearSolver(cv, im.ls.get(), im.A.get()), "CVodeSetLinearSolver", initial.t);
     check(CVodeSetMaxOrd(cv, opt_.max_order), "CVodeSetMaxOrd", initial.t);
     check(CVodeSetMaxNumSteps(cv, opt_.max_steps_per_call), "CVodeSetMaxNumSteps", initial.t);
     if (opt_.max_step > 0.0) check(CVodeSetMaxStep(cv, opt_.max_step), "CVodeSetMaxStep", initial.t);
     if (opt_.initial_step > 0.0) check(CVodeSetInitStep(cv, opt_.initial_step), "CVodeSetInitStep", initial.t);
+    const bool short_steps = opt_.max_step > 0.0 && opt_.max_step <= 1e-3;
+    const long msbp = opt_.lsetup_frequency >= 0 ? opt_.lsetup_frequency : short_steps ? 50 : 0;
+    const long msbj = opt_.jacobian_frequency >= 0 ? opt_.jacobian_frequency : short_steps ? 200 : 0;
+    if (msbp > 0) check(CVodeSetLSetupFrequency(cv, msbp), "CVodeSetLSetupFrequency", initial.t);
+    if (msbj > 0) check(CVodeSetJacEvalFrequency(cv, msbj), "CVodeSetJacEvalFrequency", initial.t);
 }
 
 MbIntegrator::~MbIntegrator() = default;
@@ -188,7 +258,7 @@ void MbIntegrator::advance_to(double t_out, MbState& out) {
     }
     to_state(N_VGetArrayPointer(y), t_out, out);
     t_last_ = t_out;
-    if (model_.num_constraints() > 0 && model_.position_violation(out) > projection_threshold(out)) {
+    if (model_.num_constraints() > 0 && model_.position_violation(out, impl_->ws) > projection_threshold(out)) {
         model_.assemble(out);
         const Stats before = stats();
         base_.steps = before.steps;
