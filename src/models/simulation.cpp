@@ -550,9 +550,14 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
                         c.pantographs[p].name, trial.time_s, side->output(p).base_position_m + V * dt);
                     break;
                 }
+                // Nodal loads below 1e-12 of the contact force are round-off of a strip normal that is
+                // vertical to the last bit only (a multibody head's rotation matrix): each entry kept
+                // is a low-rank column, so they would cost solves and time and change nothing.
+                const double negligible = 1e-12 * std::abs(contact_res[p].force_N);
                 for (int k = 0; k < 12; ++k) {
                     const int a = contact_res[p].dofs[static_cast<std::size_t>(k)];
-                    if (a >= 0 && contact_res[p].nodal_forces[k] != 0.0) wanted.emplace_back(a, contact_res[p].nodal_forces[k]);
+                    const double fk = contact_res[p].nodal_forces[k];
+                    if (a >= 0 && fk != 0.0 && std::abs(fk) > negligible) wanted.emplace_back(a, fk);
                 }
                 load[p] = to_load(contact_res[p], strip.n_W, trial.time_s);
             }
