@@ -113,7 +113,7 @@ int main(int argc, char** argv) {
         if (*peer) {
             // Stopping is the FE side's decision: it finishes this side through the channel.
             std::signal(SIGINT, SIG_IGN);
-            std::signal(SIGTERM, SIG_DFL);
+            std::signal(SIGTERM, SIG_IGN);
             return app::run_mb_peer(peer_channel, case_path, peer_sha);
         }
         if (*check) {

@@ -66,6 +66,8 @@ ShmMbProxy::ShmMbProxy(ShmChannel& channel, int pantographs)
 }
 
 void ShmMbProxy::call(Request r, double t, std::span<const ContactLoad> loads, std::span<PantographOutput> out) {
+    RAILCOSIM_CHECK(loads.empty() || loads.size() == static_cast<std::size_t>(n_), "one contact load per pantograph");
+    RAILCOSIM_CHECK(out.size() <= static_cast<std::size_t>(n_), "at most one output per pantograph");
     FeRequestHeader h;
     h.request = static_cast<std::uint32_t>(r);
     h.count = static_cast<std::uint32_t>(n_);

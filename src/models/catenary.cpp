@@ -436,7 +436,7 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     out.dropper_bars = fin.dropper_bars;
     out.dropper_s = lay.dropper_s;
     for (int bar : fin.dropper_bars) out.cw_dropper_nodes.push_back(out.fe.bars[static_cast<std::size_t>(bar)].i);
-    out.contact_wire_radius = std::sqrt(c.contact_wire.area / M_PI);
+    out.contact_wire_radius = contact_wire_radius(c);
     out.span_length = c.span_length;
     out.first_span_start_s = 0.0;
     out.last_span_end_s = c.spans * c.span_length;
@@ -450,5 +450,7 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     out.init.seconds = std::chrono::duration<double>(clock::now() - t0).count();
     return out;
 }
+
+double contact_wire_radius(const CatenaryConfig& c) { return std::sqrt(c.contact_wire.area / M_PI); }
 
 }  // namespace railcosim::models

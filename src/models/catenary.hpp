@@ -73,4 +73,7 @@ CatenaryModel build_catenary(const CatenaryConfig& cfg, const geometry::TrackGeo
 // Contact-wire wave speed C = sqrt(T/ρ) (EN 50119; thesis Eq. 12.14 without the bending term).
 double wave_speed(const WireConfig& wire);
 
+// Radius of the contact wire's circular section of the same area (the contact surface, thesis §7.1).
+double contact_wire_radius(const CatenaryConfig& c);
+
 }  // namespace railcosim::models

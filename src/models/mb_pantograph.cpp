@@ -136,7 +136,6 @@ struct MbPantographs::Unit {
     cosim::LoadExtrapolator loads;
     mbs::MbModel::Workspace ws;
     Eigen::VectorXd vdot;
-    std::vector<mbs::ExternalWrench> held;  // static start: the start load, constant
 
     // The contact load at time t as the MB side sees it: the FE loads extrapolated (§8.3).
     void wrench_at(double t, std::vector<mbs::ExternalWrench>& w) const {
@@ -169,8 +168,17 @@ MbPantographs::MbPantographs(const Case& c, std::shared_ptr<const geometry::Trac
             u->pm = build_lumped_mb_pantograph(pc, path, c.simulation.speed, s0, equilibrium_head_height(c, pc));
         } else {
             RAILCOSIM_CHECK(pc.model == "multibody", "unknown pantograph model " + pc.model);
-            u->pm = build_example_mb_pantograph(pc, std::make_shared<mbs::TrackPath>(track), c.simulation.speed, s0,
-                                                equilibrium_head_height(c, pc));
+            const double h = equilibrium_head_height(c, pc);
+            try {
+                u->pm = build_example_mb_pantograph(pc, std::make_shared<mbs::TrackPath>(track), c.simulation.speed, s0, h);
+            } catch (const InputError& e) {
+                // The working height (wire height − roof height) is outside the mechanism's reach.
+                throw InputError(pc.source.file, pc.source.line, pc.source.key + ".roof_height",
+                                 fmt::format("the multibody pantograph cannot reach the contact wire: its strip would "
+                                             "have to stand {:.3f} m above the roof (catenary.contact_wire_height − "
+                                             "roof_height), and the mechanism of docs/multibody-pantograph.md (designed "
+                                             "for 0.80–2.00 m) says: {}", h, e.what()));
+            }
         }
         u->state = u->pm.initial;
         u->ws = u->pm.model.make_workspace();

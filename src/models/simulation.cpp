@@ -84,6 +84,8 @@ public:
     virtual cosim::StripKinematics trial_strip(std::size_t p, const cosim::ContactLoad& load) = 0;
     virtual void commit() = 0;
     virtual void finish() = 0;
+    // The other side failed: finish() must not talk to it any more.
+    virtual void abandon() {}
     // Committed state, for records and messages.
     virtual const cosim::PantographOutput& output(std::size_t p) const = 0;
     // The pantograph as built, at rest at its equilibrium height (co-simulation: from describe());
@@ -173,12 +175,16 @@ public:
     void begin_step(double t_next, std::span<const cosim::ContactLoad> loads) override { mb_.step_to(t_next, loads, next_); }
     cosim::StripKinematics trial_strip(std::size_t p, const cosim::ContactLoad&) override { return next_[p].strip; }
     void commit() override { std::swap(out_, next_); }
-    void finish() override { mb_.finish(); }
+    void finish() override {
+        if (!abandoned_) mb_.finish();
+    }
+    void abandon() override { abandoned_ = true; }
     const cosim::PantographOutput& output(std::size_t p) const override { return out_[p]; }
 
 private:
     cosim::MbSubsystem& mb_;
     std::vector<cosim::PantographOutput> out_, next_, design_;
+    bool abandoned_ = false;
 };
 
 }  // namespace
@@ -188,13 +194,15 @@ private:
 // σ by 11 % at 300 km/h.
 double default_time_step(const Case&) { return 0.25e-3; }
 
+double time_step(const Case& c) { return c.simulation.time_step > 0.0 ? c.simulation.time_step : default_time_step(c); }
+
 namespace {
 RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
                    cosim::MbSubsystem* mb, const ProgressFn& progress) {
     using clock = std::chrono::steady_clock;
     const auto wall0 = clock::now();
     RunResult res;
-    const double dt = c.simulation.time_step > 0.0 ? c.simulation.time_step : default_time_step(c);
+    const double dt = time_step(c);
     const double V = c.simulation.speed;
     const double start = c.simulation.start_position;  // default 0: the first support of the first modelled span
     const double end = c.simulation.end_position != 0.0 ? c.simulation.end_position : cat.last_span_end_s;
@@ -522,7 +530,15 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         }
         nm.solve_base(cur);  // the linear part: a0, with no nonlinear force
         a0 = cur.a;
-        side->begin_step(nm.next_time(), committed_load);  // co-simulation: the MB side leads (§8.3)
+        try {
+            side->begin_step(nm.next_time(), committed_load);  // co-simulation: the MB side leads (§8.3)
+        } catch (const NumericalError& e) {
+            // The MB side failed (integrator error, peer process gone, timeout): a run status, with
+            // the results so far kept.
+            res.stop_reason = fmt::format("the multibody side failed at t = {:.4f} s: {}", nm.next_time(), e.what());
+            side->abandon();
+            break;
+        }
         for (Active& c : active) c.slot = influence.slot(c.key, step);  // re-fetch: a slot may have been reused
         int it = 1;
         bool converged = false;
@@ -637,7 +653,11 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         ++res.stats.steps;
         if (progress && (step % progress_every == 0 || step == nsteps)) progress(V * state.t, distance);
     }
-    side->finish();
+    try {
+        side->finish();
+    } catch (const NumericalError& e) {
+        if (res.stop_reason.empty()) res.stop_reason = fmt::format("the multibody side failed at the end of the run: {}", e.what());
+    }
     res.complete = res.stop_reason.empty();
     res.stats.solves = nm.solves();
     res.stats.influence_columns = influence.computed();
@@ -648,8 +668,7 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
 }  // namespace
 
 double equilibrium_head_height(const Case& c, const PantographConfig& pc) {
-    const double contact_wire_radius_m = std::sqrt(c.catenary.contact_wire.area / M_PI);  // as models/catenary.cpp
-    return c.catenary.contact_wire_height - pc.roof_height - contact_wire_radius_m +
+    return c.catenary.contact_wire_height - pc.roof_height - contact_wire_radius(c.catenary) +
            static_penetration(contact_law(c.contact), pc.static_force);
 }
 

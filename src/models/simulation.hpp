@@ -60,6 +60,8 @@ using ProgressFn = std::function<void(double done_m, double total_m)>;
 // Default time step when the case gives none, chosen from the convergence study in
 // docs/convergence.md.
 double default_time_step(const Case& c);
+// The FE time step of a run: simulation.time_step, or the default when it is 0.
+double time_step(const Case& c);
 
 // Monolithic: the lumped pantographs solved together with the catenary (the reference solution).
 RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,

@@ -2,6 +2,7 @@
 #pragma once
 
 #include <array>
+#include <atomic>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
@@ -26,15 +27,20 @@ inline std::string slurp(const std::string& path) {
 }
 
 inline CliResult run_cli(const std::string& args) {
+    // One pair of capture files per call: tests may run several commands at once (threads).
+    static std::atomic<int> calls{0};
     const auto dir = std::filesystem::temp_directory_path() / ("railcosim-cli-" + std::to_string(::getpid()));
     std::filesystem::create_directories(dir);
-    const std::string out = (dir / "stdout").string(), err = (dir / "stderr").string();
+    const std::string tag = std::to_string(calls++);
+    const std::string out = (dir / ("stdout" + tag)).string(), err = (dir / ("stderr" + tag)).string();
     const std::string cmd = std::string(RAILCOSIM_BINARY) + " " + args + " > " + out + " 2> " + err;
     const int raw = std::system(cmd.c_str());
     CliResult r;
     r.status = WIFEXITED(raw) ? WEXITSTATUS(raw) : -1;
     r.out = slurp(out);
     r.err = slurp(err);
+    std::filesystem::remove(out);
+    std::filesystem::remove(err);
     return r;
 }
 

@@ -87,6 +87,7 @@ struct KillOutcome {
     double stop_s = 0.0;      // from the kill to the survivor's end
     std::string err;          // stderr of the run (both processes write there)
     long fe_pid = 0;
+    std::string dir;
 };
 
 // Starts a two-process run of the EN 50318 300 km/h case, waits until the MB process exists and
@@ -115,6 +116,7 @@ KillOutcome kill_one_side(const std::string& tag, bool kill_mb) {
     o.stop_s = static_cast<double>(ms) * 1e-3;
     o.err = slurp(dir + "/err");
     o.fe_pid = std::stol(slurp(dir + "/fe.pid"));
+    o.dir = dir;
     return o;
 }
 
@@ -129,6 +131,29 @@ TEST(Cosim, KilledMbProcessStopsTheFeSideWithinFiveSeconds) {
     EXPECT_NE(o.err.find("MB process"), std::string::npos) << o.err;
     EXPECT_NE(o.err.find("SIGKILL"), std::string::npos) << o.err;
     EXPECT_EQ(leftover_segments(o.fe_pid), 0);
+    // The results so far are written and marked incomplete, with the reason.
+    const auto j = nlohmann::json::parse(slurp(o.dir + "/out/summary.json"));
+    EXPECT_FALSE(j["complete"].get<bool>());
+    EXPECT_NE(j["stop_reason"].get<std::string>().find("multibody side failed"), std::string::npos) << j["stop_reason"];
+    EXPECT_TRUE(std::filesystem::exists(o.dir + "/out/contact_force_reference.csv"));
+}
+
+// Ctrl-C (SIGINT to the run) in a two-process run: the run stops at the next step, finishes the MB
+// process through the channel, keeps its results marked incomplete and exits 130, as a monolithic
+// run does; the MB process (which ignores SIGINT itself) ends with it.
+TEST(Cosim, SigintStopsATwoProcessRunCleanly) {
+    const std::string dir = temp_dir("sigint");
+    const std::string cmd = "sh -c '" + std::string(RAILCOSIM_BINARY) + " run " + source("examples/en50318/300kmh.yaml") +
+                            " -q --no-report --cosim processes -o " + dir + "/out 2>" + dir +
+                            "/err & pid=$!; sleep 3; mb=$(pgrep -P $pid -f mb-peer); kill -INT $pid; wait $pid; st=$?; "
+                            "sleep 0.5; if [ -n \"$mb\" ] && kill -0 $mb 2>/dev/null; then exit 99; fi; exit $st'";
+    const int raw = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(raw));
+    EXPECT_EQ(WEXITSTATUS(raw), 130) << slurp(dir + "/err");
+    const auto j = nlohmann::json::parse(slurp(dir + "/out/summary.json"));
+    EXPECT_FALSE(j["complete"].get<bool>());
+    EXPECT_NE(j["stop_reason"].get<std::string>().find("SIGINT"), std::string::npos);
+    std::filesystem::remove_all(dir);
 }
 
 // The FE process dies mid-run: the MB process stops with a clear error within 5 s, and no segment
