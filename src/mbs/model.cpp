@@ -256,9 +256,7 @@ int MbModel::add_prismatic(const std::string& name, int bi, const Marker& mi, in
 }
 
 int MbModel::add_fixed(const std::string& name, int bi, const Marker& mi, int bj, const Marker& mj) {
-    const int r = add_spherical(name, bi, mi, bj, mj);
-    add_rows(dot1_def(name, bi, mi.R_BM.col(2), bj, mj.R_BM.col(0)));
-    add_rows(dot1_def(name, bi, mi.R_BM.col(2), bj, mj.R_BM.col(1)));
+    const int r = add_revolute(name, bi, mi, bj, mj);  // a revolute joint with its rotation locked
     add_rows(dot1_def(name, bi, mi.R_BM.col(0), bj, mj.R_BM.col(1)));
     return r;
 }
