@@ -11,6 +11,8 @@
 
 #include <gtest/gtest.h>
 
+#include <array>
+
 #include <cmath>
 #include <cstdio>
 #include <limits>
@@ -293,11 +295,10 @@ TEST(MbsPendulum, PeriodAndEnergy) {
 
 // Slider-crank: crank r = 0.1 m driven at ω = 2π rad/s about z by a rotation driver, rod
 // l = 0.3 m, slider on a prismatic joint along x. All joints spatial (revolutes and a prismatic):
-// 18 coordinates, 21 equations with 3 redundant (the classical overconstraint of a planar loop
-// of spatial joints) — exercises the minimum-norm solution of the redundant augmented system.
-TEST(MbsSliderCrank, SliderFollowsClosedForm) {
-    const double r = 0.1, l = 0.3, w = 2.0 * kPi;
-    MbModel m;
+namespace {
+// Slider-crank along x: crank r (driven about z at the ground origin), rod l, slider on a prismatic
+// slideway; returns the body indices {crank, rod, slider}.
+std::array<int, 3> add_slider_crank(MbModel& m, double r, double l) {
     const int crank = m.add_body(make_body("crank", 1.0, Vector3d(r / 2, 0, 0), Vector3d(1e-4, 1e-3, 1e-3)));
     const int rod = m.add_body(make_body("rod", 2.0, Vector3d(r + l / 2, 0, 0), Vector3d(1e-4, 1.5e-2, 1.5e-2)));
     const int slider = m.add_body(make_body("slider", 3.0, Vector3d(r + l, 0, 0), Vector3d(1e-3, 1e-3, 1e-3)));
@@ -306,6 +307,16 @@ TEST(MbsSliderCrank, SliderFollowsClosedForm) {
     m.add_revolute("gudgeon pin", rod, Marker(Vector3d(l / 2, 0, 0)), slider, Marker());
     m.add_prismatic("slideway", kGround, Marker::z_axis(Vector3d(r + l, 0, 0), Vector3d::UnitX()), slider,
                     Marker::z_axis(Vector3d::Zero(), Vector3d::UnitX()));
+    return {crank, rod, slider};
+}
+}  // namespace
+
+// 18 coordinates, 21 equations with 3 redundant (the classical overconstraint of a planar loop
+// of spatial joints) — exercises the minimum-norm solution of the redundant augmented system.
+TEST(MbsSliderCrank, SliderFollowsClosedForm) {
+    const double r = 0.1, l = 0.3, w = 2.0 * kPi;
+    MbModel m;
+    const auto [crank, rod, slider] = add_slider_crank(m, r, l);
     m.add_rotation_driver("motor", kGround, Marker(), crank, Marker(Vector3d(-r / 2, 0, 0)), Prescribed::linear(0.0, w));
     EXPECT_EQ(m.num_constraints(), 21);
     EXPECT_EQ(m.dof(m.initial_state()), 0);
@@ -821,14 +832,7 @@ TEST(MbsKktSolve, SchurMatchesDecompositionOnNonRedundantModels) {
 TEST(MbsKktSolve, RedundantModelUsesDecomposition) {
     const double r = 0.1, l = 0.3;
     MbModel m;
-    const int crank = m.add_body(make_body("crank", 1.0, Vector3d(r / 2, 0, 0), Vector3d(1e-4, 1e-3, 1e-3)));
-    const int rod = m.add_body(make_body("rod", 2.0, Vector3d(r + l / 2, 0, 0), Vector3d(1e-4, 1.5e-2, 1.5e-2)));
-    const int slider = m.add_body(make_body("slider", 3.0, Vector3d(r + l, 0, 0), Vector3d(1e-3, 1e-3, 1e-3)));
-    m.add_revolute("main bearing", kGround, Marker(), crank, Marker(Vector3d(-r / 2, 0, 0)));
-    m.add_revolute("crank pin", crank, Marker(Vector3d(r / 2, 0, 0)), rod, Marker(Vector3d(-l / 2, 0, 0)));
-    m.add_revolute("gudgeon pin", rod, Marker(Vector3d(l / 2, 0, 0)), slider, Marker());
-    m.add_prismatic("slideway", kGround, Marker::z_axis(Vector3d(r + l, 0, 0), Vector3d::UnitX()), slider,
-                    Marker::z_axis(Vector3d::Zero(), Vector3d::UnitX()));
+    const auto [crank, rod, slider] = add_slider_crank(m, r, l);
     m.add_rotation_driver("motor", kGround, Marker(), crank, Marker(Vector3d(-r / 2, 0, 0)), Prescribed::linear(0.0, 2.0 * kPi));
     MbState s = m.initial_state();
     m.assemble(s);

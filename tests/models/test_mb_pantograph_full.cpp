@@ -76,7 +76,8 @@ TEST(MbPantographFull, HeadMovesOnNearVerticalLevelLine) {
     std::vector<double> ts;
     for (int i = 0; i <= 12; ++i) ts.push_back(t_start * (1.0 - i / 12.0));
     mbs::MbState up = s;
-    for (double t : ts) {
+    // Assembles the pose at driver time t and records the strip reference's ξ range and the pitch.
+    auto visit = [&](double t) {
         s.t = t;
         p.model.assemble(s, {1e-12, 50, false});
         const Vector3d S = p.model.point_position_W(s, p.head_frame, p.head_strip_B);
@@ -84,18 +85,14 @@ TEST(MbPantographFull, HeadMovesOnNearVerticalLevelLine) {
         x_min = std::min(x_min, S.x());
         x_max = std::max(x_max, S.x());
         pitch_max = std::max(pitch_max, std::abs(std::atan2(x_hf.z(), x_hf.x())));
+        return S;
+    };
+    for (double t : ts) {
+        const Vector3d S = visit(t);
         EXPECT_NEAR(S.z(), kRoof + 0.80 + t * 1.2, 2e-3);  // head level ⇒ S tracks H
     }
     s = up;
-    for (int i = 1; i <= 24; ++i) {
-        s.t = t_start + (1.0 - t_start) * i / 24.0;
-        p.model.assemble(s, {1e-12, 50, false});
-        const Vector3d S = p.model.point_position_W(s, p.head_frame, p.head_strip_B);
-        const Vector3d x_hf = p.model.rotation_WB(s, p.head_frame).col(0);
-        x_min = std::min(x_min, S.x());
-        x_max = std::max(x_max, S.x());
-        pitch_max = std::max(pitch_max, std::abs(std::atan2(x_hf.z(), x_hf.x())));
-    }
+    for (int i = 1; i <= 24; ++i) visit(t_start + (1.0 - t_start) * i / 24.0);
     EXPECT_EQ(p.model.dof(s), 0);  // both drivers take the two freedoms
     const double excursion = x_max - x_min;
     RecordProperty("xi_excursion_mm", std::to_string(excursion * 1e3));
