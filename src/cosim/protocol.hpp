@@ -78,7 +78,6 @@ public:
         have_prev_ = last_.time_s > prev_.time_s;
     }
     ContactLoad at(double t) const;
-    const ContactLoad& latest() const { return last_; }
 
 private:
     ContactLoad prev_{}, last_{};

@@ -72,7 +72,6 @@ class PantographSide {
 public:
     virtual ~PantographSide() = default;
     virtual double head_compliance(std::size_t p) const = 0;
-    virtual double equilibrium_head_height(std::size_t p) const = 0;
     // Strip heights above the base of every pantograph at rest under contact forces F (N, along the
     // strip normal): the pantographs' side of the coupled static start.
     virtual void static_heights(const std::vector<double>& force_N, std::vector<double>& height_m) = 0;
@@ -98,7 +97,6 @@ public:
     MonolithicSide(std::vector<LumpedPantograph> pantos) : pantos_(std::move(pantos)), ps_(pantos_.size()),
                                                            trial_(pantos_.size()), out_(pantos_.size()) {}
     double head_compliance(std::size_t p) const override { return pantos_[p].head_compliance(); }
-    double equilibrium_head_height(std::size_t p) const override { return pantos_[p].equilibrium_head_height(); }
     void start(std::span<const cosim::ContactLoad> loads) override {
         for (std::size_t p = 0; p < pantos_.size(); ++p) {
             const Eigen::Vector3d f(loads[p].force_W[0], loads[p].force_W[1], loads[p].force_W[2]);
@@ -157,7 +155,6 @@ public:
     }
     const cosim::PantographOutput* design_output(std::size_t p) const override { return &design_[p]; }
     double head_compliance(std::size_t p) const override { return design_[p].head_compliance_m_per_N; }
-    double equilibrium_head_height(std::size_t p) const override { return design_[p].equilibrium_head_height_m; }
     void start(std::span<const cosim::ContactLoad> loads) override { mb_.start(0.0, loads, out_); }
     void static_heights(const std::vector<double>& force_N, std::vector<double>& height_m) override {
         // The MB side's own static equilibrium (Start is idempotent), the force at the strip centre
