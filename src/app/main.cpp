@@ -48,6 +48,9 @@ int main(int argc, char** argv) {
 
     auto* check = cli.add_subcommand("check", "Validate a case file and print the model summary");
     check->add_option("case", case_path, "case file (YAML)")->required();
+    bool list_supports = false;
+    check->add_flag("--supports", list_supports,
+                    "also list every support: position, radius, stagger, mast side, steady-arm forces and angle");
     check->footer("Example: railcosim check examples/en50318/300kmh.yaml");
 
     auto* run = cli.add_subcommand("run", "Run a case; write DIR/summary.json, DIR/results.h5 and DIR/contact_force_<name>.csv");
@@ -119,6 +122,7 @@ int main(int argc, char** argv) {
         if (*check) {
             const app::Prepared p = app::prepare(case_path);
             std::fputs(app::model_summary(p).c_str(), stdout);
+            if (list_supports) std::fputs(app::supports_table(p).c_str(), stdout);
             return 0;
         }
         options.quiet = quiet || json;

@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include "core/error.hpp"
+#include "geometry/curved_track.hpp"
 #include "core/interrupt.hpp"
 #include "core/progress.hpp"
 #include "app/report.hpp"
@@ -22,22 +23,71 @@
 namespace railcosim::app {
 
 std::unique_ptr<geometry::TrackGeometry> make_track(const Case& c) {
-    return std::make_unique<geometry::StraightTrack>(c.track.heading_rad);
+    const TrackConfig& t = c.track;
+    if (t.type == "straight") return std::make_unique<geometry::StraightTrack>(t.heading_rad);
+    if (t.type == "segments") {
+        std::vector<geometry::Segment> segments;
+        for (const TrackSegmentConfig& g : t.segments) {
+            geometry::Segment seg;
+            seg.kind = g.type == "arc" ? geometry::Segment::Kind::Arc
+                       : g.type == "clothoid" ? geometry::Segment::Kind::Clothoid
+                                              : geometry::Segment::Kind::Straight;
+            seg.length_m = g.length;
+            const double turn = g.direction == "left" ? 1.0 : -1.0;  // curvature + to the left
+            seg.curvature_1pm = g.radius == 0.0 ? 0.0 : turn / g.radius;
+            // The outer rail is raised: for a left curve the right rail, a negative rotation about ξ.
+            seg.cant_end_rad = -turn * geometry::cant_from_cross_level(g.cross_level, t.gauge);
+            seg.grade = g.grade;
+            segments.push_back(seg);
+        }
+        try {
+            return std::make_unique<geometry::CurvedTrack>(
+                geometry::CurvedTrack::from_segments(segments, 1.0, 0.5, t.heading_rad));
+        } catch (const std::invalid_argument& e) {
+            throw InputError(t.source.file, t.source.line, t.source.key + ".segments", e.what());
+        }
+    }
+    throw InputError(t.source.file, t.source.line, t.source.key + ".type", "unknown track type " + t.type);
 }
+
+namespace {
+
+// The loader checked positions against the longest span the layout rules allow; here they are
+// checked against the spans as laid.
+void check_positions_on_layout(const Case& c, const models::CatenaryModel& cat) {
+    const double begin = cat.support_s.front(), end = cat.support_s.back(), modelled_end = cat.last_span_end_s;
+    const SimulationConfig& s = c.simulation;
+    const SourceRef& src = c.catenary.layout.source;
+    auto fail = [&](const std::string& key, const std::string& what) {
+        throw InputError(src.file, src.line, key, what + fmt::format(" (the layout rules laid the spans from {:.1f} m "
+                                                                     "to {:.1f} m, modelled spans end at {:.1f} m)",
+                                                                     begin, end, modelled_end));
+    };
+    if (s.start_position < begin || s.start_position >= (s.end_position != 0.0 ? end : modelled_end))
+        fail("simulation.start_position", fmt::format("{:.1f} m is outside the catenary", s.start_position));
+    if (s.end_position != 0.0 && s.end_position > end)
+        fail("simulation.end_position", fmt::format("{:.1f} m is beyond the end of the catenary", s.end_position));
+    if (c.analysis.first_span == 0 && (c.analysis.from < 0.0 || c.analysis.to > modelled_end))
+        fail("analysis.window", fmt::format("{:.1f}–{:.1f} m is not inside the modelled spans", c.analysis.from,
+                                            c.analysis.to));
+}
+
+}  // namespace
 
 Prepared prepare(const std::string& case_path) {
     Prepared p;
     p.kase = io::load_case(case_path);
     p.track = make_track(p.kase);
     p.catenary = models::build_catenary(p.kase.catenary, *p.track);
+    if (!p.kase.catenary.layout.rules.empty()) check_positions_on_layout(p.kase, p.catenary);
     return p;
 }
 
 std::pair<double, double> analysis_window(const Case& c, const models::CatenaryModel& cat) {
     const AnalysisConfig& a = c.analysis;
-    if (a.first_span > 0)
-        return {cat.first_span_start_s + (a.first_span - 1) * cat.span_length,
-                cat.first_span_start_s + a.last_span * cat.span_length};
+    if (a.first_span > 0)  // spans are counted from the first modelled one (after the entry spans)
+        return {cat.support_s[static_cast<std::size_t>(cat.entry_spans + a.first_span - 1)],
+                cat.support_s[static_cast<std::size_t>(cat.entry_spans + a.last_span)]};
     return {a.from, a.to};
 }
 
@@ -104,6 +154,19 @@ io::Summary assess(const Prepared& prep, const models::RunResult& r, const std::
     return s;
 }
 
+std::string supports_table(const Prepared& p) {
+    std::string out = "support  s (m)     radius (m)  stagger (mm)  mast   lateral force (N)  vertical force (N)  "
+                      "arm angle (deg)  arm\n";
+    int k = 0;
+    for (const models::SteadyArmInfo& a : p.catenary.steady_arms) {
+        out += fmt::format("{:7d}  {:8.2f}  {:>10}  {:12.1f}  {:5}  {:17.1f}  {:18.1f}  {:15.1f}  {}{}\n", k++, a.s_m,
+                           std::isinf(a.radius_m) ? std::string("inf") : fmt::format("{:.0f}", a.radius_m),
+                           a.stagger_m * 1e3, a.mast_left ? "left" : "right", a.lateral_force_N, a.vertical_force_N,
+                           a.angle_deg, a.pull_off ? "pull-off" : "push-off", a.end ? " (wire end)" : "");
+    }
+    return out;
+}
+
 std::string model_summary(const Prepared& p) {
     const Case& c = p.kase;
     const models::CatenaryModel& m = p.catenary;
@@ -112,8 +175,34 @@ std::string model_summary(const Prepared& p) {
     std::string out;
     out += fmt::format("case            {}\n", c.name);
     out += fmt::format("track           {}\n", p.track->describe());
-    out += fmt::format("spans           {} ({} entry + {} modelled + {} exit), {:.2f} m each\n", m.counts.spans,
-                       c.catenary.ends.entry_spans, c.catenary.spans, c.catenary.ends.exit_spans, c.catenary.span_length);
+    double shortest = 1e300, longest = 0.0;
+    for (std::size_t k = 0; k + 1 < m.support_s.size(); ++k) {
+        shortest = std::min(shortest, m.support_s[k + 1] - m.support_s[k]);
+        longest = std::max(longest, m.support_s[k + 1] - m.support_s[k]);
+    }
+    const std::string lengths = longest - shortest < 1e-9 ? fmt::format("{:.2f} m each", longest)
+                                                          : fmt::format("{:.2f}–{:.2f} m", shortest, longest);
+    out += fmt::format("spans           {} ({} entry + {} modelled + {} exit), {}; supports {:.1f} … {:.1f} m\n",
+                       m.counts.spans, c.catenary.ends.entry_spans, c.catenary.spans, c.catenary.ends.exit_spans,
+                       lengths, m.support_s.front(), m.support_s.back());
+    if (!m.steady_arms.empty()) {
+        int pull = 0;
+        double min_lat = 1e300, max_angle = 0.0;
+        for (const models::SteadyArmInfo& a : m.steady_arms) {
+            pull += a.pull_off ? 1 : 0;
+            if (a.end) continue;
+            min_lat = std::min(min_lat, std::abs(a.lateral_force_N));
+            max_angle = std::max(max_angle, a.angle_deg);
+        }
+        out += fmt::format("steady arms     {} pull-off, {} push-off (masts {})", pull,
+                           static_cast<int>(m.steady_arms.size()) - pull, c.catenary.layout.masts);
+        // [A] Design limits quoted in thesis §16.6.2 from its ref. [43]: lateral force at least 80 N
+        // and steady-arm angle at most 20°; a stiff spot for the pantograph otherwise.
+        if (min_lat < 1e300)
+            out += fmt::format("; smallest lateral force {:.1f} N ({} 80 N), steepest arm {:.1f}° ({} 20°)", min_lat,
+                               min_lat >= 80.0 ? ">=" : "< !", max_angle, max_angle <= 20.0 ? "<=" : "> !");
+        out += "\n";
+    }
     out += fmt::format("droppers        {}\n", m.counts.droppers);
     out += fmt::format("nodes           {}\n", m.counts.nodes);
     out += fmt::format("elements        {} beams, {} bars (droppers and steady arms), {} spring-dampers\n", m.counts.beams,
@@ -124,9 +213,10 @@ std::string model_summary(const Prepared& p) {
     out += fmt::format("EN 50119 check  speed {:.1f} km/h = {:.3f} C {} 0.7 C: {}\n", V * 3.6, V / C,
                        V < 0.7 * C ? "<" : ">=", V < 0.7 * C ? "pass" : "FAIL");
     out += fmt::format("initialisation  {} mesh update(s), {:.3f} s; contact wire deviation from design: "
-                       "{:.2e} mm at droppers, {:.2e} mm at supports (limit 0.1 mm)\n",
+                       "{:.2e} mm at droppers, {:.2e} mm at supports (limit 0.1 mm) vertically, {:.2e} mm in "
+                       "position\n",
                        m.init.geometry_iterations, m.init.seconds, m.init.max_deviation_droppers_m * 1e3,
-                       m.init.max_deviation_supports_m * 1e3);
+                       m.init.max_deviation_supports_m * 1e3, m.init.max_position_error_m * 1e3);
     out += fmt::format("dropper tension {:.1f} – {:.1f} N (static)\n", m.init.min_dropper_tension_N,
                        m.init.max_dropper_tension_N);
     out += fmt::format("pantographs     {}\n", c.pantographs.size());

@@ -33,6 +33,9 @@ std::vector<double> filtered_force(const Case& c, const models::RunResult& r, st
 
 // Human-readable model summary printed by `railcosim check`.
 std::string model_summary(const Prepared& p);
+// One line per steady arm: track position, radius, stagger, mast side, lateral and vertical force,
+// arm angle and pull-off/push-off (the data of thesis Fig. 16.21).
+std::string supports_table(const Prepared& p);
 std::string statistics_table(const io::Summary& s);
 
 struct RunOptions {

@@ -22,10 +22,36 @@ struct SourceRef {
     std::string key;
 };
 
-// track: the track geometry. Only straight track in this version.
+// One element of a line given as segments (track.segments; geometry::Segment, docs/geometry.md).
+struct TrackSegmentConfig {
+    std::string type = "straight";   // "straight", "clothoid" (curvature linear in s) or "arc"
+    double length = 0.0;             // m, required
+    // arc: its radius; clothoid: the radius at its END (it starts from the previous segment's
+    // curvature); 0 = infinite (straight). Key "radius" (arc) or "radius_end" (clothoid).
+    double radius = 0.0;
+    std::string direction = "left";  // which way the curve turns, seen in the direction of travel
+    // Cross level at the END of the segment (keys "cross_level" for arc/straight, "cross_level_end"
+    // for clothoid): height of the outer rail of the curve (the right rail of a left curve) over
+    // the inner one, m; it ramps linearly from the previous end value.
+    double cross_level = 0.0;
+    double grade = 0.0;              // dz/ds at the start of the segment (key "grade", e.g. "0.5 %")
+    std::optional<double> grade_end; // dz/ds at its end: a vertical curve (parabolic z) when given
+    SourceRef source;
+};
+
+// track: the track geometry.
 struct TrackConfig {
-    std::string type = "straight";  // "straight"
+    // "straight"; "segments" (track.segments, a list of TrackSegmentConfig) or "table" (track.table,
+    // a CSV side file of arc length, curvature, cant or cross level, elevation; docs/geometry.md).
+    std::string type = "straight";
     double heading_rad = 0.0;       // key "heading", angle of the track tangent from world x, about z
+    double gauge = 1.5;             // m, distance between the rails' contact points: turns cross level into cant,
+                                    // cant = asin(h / gauge) [A: 1.5 m is the usual value for standard gauge
+                                    // 1.435 m plus the railhead width; EN 13803 works with 1.5 m]
+    std::vector<TrackSegmentConfig> segments;
+    std::string table;              // path of the CSV table, as written in the case (relative to the case file)
+    std::string table_path;         // resolved path (set by the loader)
+    SourceRef source;
 };
 
 // A tensioned wire (contact, messenger).
@@ -95,12 +121,42 @@ struct MeshConfig {
     int elements_between_droppers = 12;
 };
 
+// One row of the catenary layout rules against curve radius (thesis §16.3.1, Table 16.1).
+struct LayoutRuleConfig {
+    double radius = 0.0;     // m; 0 = infinite (straight track). The row applies to track radii from
+                             // this one up to the next larger row's radius.
+    double max_span = 0.0;   // m, l_max
+    double b1 = 0.0, b2 = 0.0;  // m, stagger at alternate supports (b1 at the even ones, counted from
+                                // the first support of the model), + towards the OUTSIDE of the curve;
+                                // on straight track, of the nearest curve (no curve: + is the right)
+};
+
+// catenary.layout: how masts and staggers are placed along the track.
+struct LayoutConfig {
+    // Empty: constant span_length and the stagger list. Otherwise each span is as long as the
+    // rules allow at the tightest radius along it (rounded down to span_step), and the stagger at
+    // each support follows the rule of the radius there (b1, b2 alternating).
+    std::vector<LayoutRuleConfig> rules;
+    double span_step = 1.0;  // m, span lengths from the rules are a multiple of it
+    // Side of the masts, which decides whether a steady arm is pull-off (the wire pulls it away
+    // from the mast) or push-off: "outside" (of each curve; on straight track, of the nearest curve,
+    // and the right if there is none),
+    // "left" or "right" of the track, seen in the direction of travel.
+    std::string masts = "outside";
+    SourceRef source;
+};
+
 struct CatenaryConfig {
     int spans = 0;                       // required, number of spans (not counting entry/exit spans)
-    double span_length = 0.0;            // m, required
+    // m, required. The span length with constant spans; with layout rules, the normalised span of the
+    // dropper table (positions are scaled by span / span_length, thesis Eq. 16.3).
+    double span_length = 0.0;
     double contact_wire_height = 0.0;    // m above the running surface, required
     double encumbrance = 0.0;            // m, messenger above contact wire at the supports, required
-    std::vector<double> stagger = {0.0}; // m, lateral offset of the contact wire at successive supports (cycled)
+    // m, lateral offset of the contact wire at successive supports (cycled), + to the left (η). Not
+    // used with layout rules.
+    std::vector<double> stagger = {0.0};
+    LayoutConfig layout;
     WireConfig contact_wire;
     WireConfig messenger_wire;
     DropperConfig droppers;

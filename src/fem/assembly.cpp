@@ -146,15 +146,42 @@ FeSystem assemble(const FeModel& model) {
     for (const SpringDamper& s : model.springs) {
         check_node(s.i, "spring");
         if (s.j >= 0) check_node(s.j, "spring");
+        const bool world_axes = s.R_WS.isIdentity(0.0);
+        if (!world_axes) {
+            // Translations in the element frame S: full 3×3 blocks R diag(k) Rᵀ (and the same for c).
+            Eigen::Vector3d kd, cd;
+            for (int k = 0; k < 3; ++k) {
+                kd[k] = s.stiffness[static_cast<std::size_t>(k)];
+                cd[k] = s.damping[static_cast<std::size_t>(k)];
+            }
+            const Eigen::Matrix3d Kw = s.R_WS * kd.asDiagonal() * s.R_WS.transpose();
+            const Eigen::Matrix3d Cw = s.R_WS * cd.asDiagonal() * s.R_WS.transpose();
+            auto block = [&](Triplets& t, const Eigen::Matrix3d& m, int ni, int nj, double sign) {
+                for (int a = 0; a < 3; ++a)
+                    for (int b = 0; b < 3; ++b)
+                        if (m(a, b) != 0.0) t.emplace_back(kDofsPerNode * ni + a, kDofsPerNode * nj + b, sign * m(a, b));
+            };
+            block(acc.K, Kw, s.i, s.i, 1.0);
+            block(acc.C, Cw, s.i, s.i, 1.0);
+            for (int a = 0; a < 3; ++a)
+                if (Kw(a, a) != 0.0) acc.touched[static_cast<std::size_t>(kDofsPerNode * s.i + a)] = 1;
+            if (s.j >= 0) {
+                block(acc.K, Kw, s.j, s.j, 1.0); block(acc.K, Kw, s.i, s.j, -1.0); block(acc.K, Kw, s.j, s.i, -1.0);
+                block(acc.C, Cw, s.j, s.j, 1.0); block(acc.C, Cw, s.i, s.j, -1.0); block(acc.C, Cw, s.j, s.i, -1.0);
+                for (int a = 0; a < 3; ++a)
+                    if (Kw(a, a) != 0.0) acc.touched[static_cast<std::size_t>(kDofsPerNode * s.j + a)] = 1;
+            }
+        }
         for (int k = 0; k < 6; ++k) {
             const int a = kDofsPerNode * s.i + k;
-            const double kk = s.stiffness[static_cast<std::size_t>(k)], cc = s.damping[static_cast<std::size_t>(k)];
             acc.f[a] += s.preload[static_cast<std::size_t>(k)];
+            if (s.j >= 0) acc.f[kDofsPerNode * s.j + k] -= s.preload[static_cast<std::size_t>(k)];
+            if (!world_axes && k < 3) continue;  // assembled above
+            const double kk = s.stiffness[static_cast<std::size_t>(k)], cc = s.damping[static_cast<std::size_t>(k)];
             if (kk != 0.0) { acc.K.emplace_back(a, a, kk); acc.touched[static_cast<std::size_t>(a)] = 1; }
             if (cc != 0.0) acc.C.emplace_back(a, a, cc);
             if (s.j >= 0) {
                 const int b = kDofsPerNode * s.j + k;
-                acc.f[b] -= s.preload[static_cast<std::size_t>(k)];
                 if (kk != 0.0) {
                     acc.K.emplace_back(b, b, kk); acc.K.emplace_back(a, b, -kk); acc.K.emplace_back(b, a, -kk);
                     acc.touched[static_cast<std::size_t>(b)] = 1;

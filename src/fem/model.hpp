@@ -63,14 +63,17 @@ struct Bar {
     int damping_group = 0;
 };
 
-// Spring-damper on the 6 DOFs of node i, to ground (j < 0) or to node j. Diagonal in the world
-// frame. preload_W is the force (and moment) the element applies to node i at zero deflection
+// Spring-damper on the 6 DOFs of node i, to ground (j < 0) or to node j. The translational
+// stiffness and damping are diagonal in the element frame S, whose axes are the columns of R_WS
+// (world by default), K_W = R_WS diag(k) R_WSᵀ; the rotational ones are diagonal in the world frame.
+// preload (world frame) is the force (and moment) the element applies to node i at zero deflection
 // (−preload on node j): how an initialised support keeps its reaction as a pre-stress (§5.1.3).
 struct SpringDamper {
     int i = -1, j = -1;
-    std::array<double, 6> stiffness{};  // N/m (translations), N·m/rad (rotations)
+    std::array<double, 6> stiffness{};  // N/m (translations, frame S), N·m/rad (rotations)
     std::array<double, 6> damping{};    // N·s/m, N·m·s/rad
-    std::array<double, 6> preload{};    // N, N·m
+    std::array<double, 6> preload{};    // N, N·m (world)
+    Eigen::Matrix3d R_WS = Eigen::Matrix3d::Identity();
 };
 
 struct LumpedMass {

@@ -307,10 +307,116 @@ void check_bytes(const Ctx& ctx, const std::string& text) {
 
 // ---------------------------------------------------------------- blocks
 
+double longest_span(const CatenaryConfig& c) {
+    double L = c.layout.rules.empty() ? c.span_length : 0.0;
+    for (const LayoutRuleConfig& r : c.layout.rules) L = std::max(L, r.max_span);
+    return L;
+}
+
+// A radius: a length, or "inf" / 0 for straight track (stored as 0).
+double radius_value(const Ctx& ctx, const Field& f) {
+    const std::string text = scalar(ctx, f, "a radius such as \"4000 m\", or inf for straight track");
+    if (text == "inf" || text == "infinite") return 0.0;
+    const double r = quantity(ctx, f, dim::length);
+    check(ctx, f, r >= 0.0, "must be a positive radius (the direction key says which way the curve turns), or inf");
+    if (r > 0.0) check(ctx, f, r >= 10.0, "must be at least 10 m (or inf for straight track)");
+    return r;
+}
+
+TrackSegmentConfig read_segment(const Ctx& ctx, const Field& f, double gauge) {
+    Map m(ctx, f, {"type", "length", "radius", "radius_end", "direction", "cross_level", "cross_level_end", "grade",
+                   "grade_end"});
+    TrackSegmentConfig g;
+    g.type = choice(ctx, m.require("type", "straight, clothoid or arc"), {"straight", "clothoid", "arc"});
+    g.length = positive(ctx, m.require("length"), dim::length);
+    check(ctx, m.require("length"), g.length >= 0.1, "a segment must be at least 0.1 m long");
+    const Field* r = m.find("radius");
+    const Field* re = m.find("radius_end");
+    if (g.type == "arc") {
+        if (re) ctx.fail(re->line(), re->path, "an arc has a constant radius: give radius, not radius_end");
+        g.radius = radius_value(ctx, m.require("radius", "such as \"4000 m\""));
+    } else if (g.type == "clothoid") {
+        if (r) ctx.fail(r->line(), r->path, "a clothoid goes from the previous curvature to radius_end: give radius_end");
+        g.radius = radius_value(ctx, m.require("radius_end", "the radius at its end, such as \"4000 m\" or inf"));
+    } else if (r || re) {
+        const Field* x = r ? r : re;
+        ctx.fail(x->line(), x->path, "a straight segment has no radius");
+    }
+    if (const Field* x = m.find("direction")) g.direction = choice(ctx, *x, {"left", "right"});
+    const Field* cl = m.find("cross_level");
+    const Field* cle = m.find("cross_level_end");
+    if (cl && cle) ctx.fail(cle->line(), cle->path, "give cross_level or cross_level_end, not both");
+    if (const Field* x = cl ? cl : cle) {
+        g.cross_level = quantity(ctx, *x, dim::length);
+        check(ctx, *x, std::fabs(g.cross_level) < gauge,
+              "cross level must be smaller than track.gauge " + num(gauge) + " m");
+    }
+    if (const Field* x = m.find("grade")) {
+        g.grade = quantity(ctx, *x, dim::dimensionless);
+        check(ctx, *x, std::fabs(g.grade) < 0.2, "grade must be below 20 % (a railway, not a funicular)");
+    }
+    if (const Field* x = m.find("grade_end")) {
+        g.grade_end = quantity(ctx, *x, dim::dimensionless);
+        check(ctx, *x, std::fabs(*g.grade_end) < 0.2, "grade must be below 20 %");
+    }
+    g.source = SourceRef{ctx.file, m.line(), m.path()};
+    return g;
+}
+
 void read_track(const Ctx& ctx, const Field& f, TrackConfig& t) {
-    Map m(ctx, f, {"type", "heading"});
-    if (const Field* x = m.find("type")) t.type = choice(ctx, *x, {"straight"});
+    Map m(ctx, f, {"type", "heading", "gauge", "segments", "table"});
+    t.source = SourceRef{ctx.file, m.line(), m.path()};
+    if (const Field* x = m.find("type")) t.type = choice(ctx, *x, {"straight", "segments", "table"});
     if (const Field* x = m.find("heading")) t.heading_rad = quantity(ctx, *x, dim::angle);
+    if (const Field* x = m.find("gauge")) {
+        t.gauge = positive(ctx, *x, dim::length);
+        check(ctx, *x, t.gauge >= 0.6 && t.gauge <= 2.0, "must be from 0.6 m to 2 m");
+    }
+    const Field* seg = m.find("segments");
+    const Field* tab = m.find("table");
+    if (t.type != "segments" && seg)
+        ctx.fail(seg->line(), seg->path, "segments are only read with track.type: segments");
+    if (t.type != "table" && tab) ctx.fail(tab->line(), tab->path, "a table is only read with track.type: table");
+    if (t.type == "segments") {
+        const Field& sf = m.require("segments", "a list of straight, clothoid and arc segments");
+        const auto items = sequence(ctx, sf, "a list of segments, each a map with type and length");
+        if (items.empty()) ctx.fail(sf.line(), sf.path, "needs at least one segment");
+        for (const Field& it : items) t.segments.push_back(read_segment(ctx, it, t.gauge));
+    }
+    if (t.type == "table") {
+        const Field& tf = m.require("table", "the CSV file of the track data, relative to the case file");
+        t.table = string_value(ctx, tf);
+        check(ctx, tf, !t.table.empty(), "must name a CSV file");
+        const auto slash = ctx.file.find_last_of('/');
+        t.table_path = (t.table.front() == '/' || slash == std::string::npos) ? t.table
+                                                                              : ctx.file.substr(0, slash + 1) + t.table;
+    }
+}
+
+void read_layout(const Ctx& ctx, const Field& f, LayoutConfig& l) {
+    Map m(ctx, f, {"rules", "span_step", "masts"});
+    l.source = SourceRef{ctx.file, m.line(), m.path()};
+    if (const Field* x = m.find("rules")) {
+        const auto rows = sequence(ctx, *x, "a list of rules, each {radius, max_span, b1, b2} (thesis Table 16.1)");
+        if (rows.empty()) ctx.fail(x->line(), x->path, "needs at least one rule");
+        for (const Field& row : rows) {
+            Map r(ctx, row, {"radius", "max_span", "b1", "b2"});
+            LayoutRuleConfig rule;
+            rule.radius = radius_value(ctx, r.require("radius", "the smallest radius the row applies to, or inf"));
+            rule.max_span = positive(ctx, r.require("max_span"), dim::length);
+            for (auto [key, out] : {std::pair{"b1", &rule.b1}, std::pair{"b2", &rule.b2}}) {
+                const Field& b = r.require(key, "stagger, + towards the outside of the curve");
+                *out = quantity(ctx, b, dim::length);
+                check(ctx, b, std::fabs(*out) < 1.0, "stagger must be less than 1 m either side of the track centre");
+            }
+            for (const LayoutRuleConfig& other : l.rules)
+                if (other.radius == rule.radius)
+                    ctx.fail(row.line(), row.path + ".radius", "two rules for the same radius");
+            l.rules.push_back(rule);
+        }
+    }
+    opt_positive(ctx, m, "span_step", dim::length, l.span_step);
+    if (const Field* x = m.find("masts")) l.masts = choice(ctx, *x, {"outside", "left", "right"});
 }
 
 WireConfig read_wire(const Ctx& ctx, const Field& f) {
@@ -405,8 +511,8 @@ void read_damping(const Ctx& ctx, const Field& f, DampingConfig& d) {
 
 void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
     Map m(ctx, f,
-          {"spans", "span_length", "contact_wire_height", "encumbrance", "stagger", "contact_wire", "messenger_wire",
-           "droppers", "steady_arm", "messenger_support", "damping", "ends", "mesh"});
+          {"spans", "span_length", "contact_wire_height", "encumbrance", "stagger", "layout", "contact_wire",
+           "messenger_wire", "droppers", "steady_arm", "messenger_support", "damping", "ends", "mesh"});
     c.source = SourceRef{ctx.file, m.line(), m.path()};
     const Field& spans = m.require("spans");
     c.spans = static_cast<int>(integer(ctx, spans, 1, 1000));
@@ -423,6 +529,11 @@ void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
             check(ctx, it, std::fabs(b) < 1.0, "stagger must be less than 1 m either side of the track centre");
             c.stagger.push_back(b);
         }
+    }
+    if (const Field* x = m.find("layout")) {
+        read_layout(ctx, *x, c.layout);
+        if (const Field* st = m.find("stagger"); st && !c.layout.rules.empty())
+            ctx.fail(st->line(), st->path, "with catenary.layout.rules the staggers come from the rules: leave stagger out");
     }
     c.contact_wire = read_wire(ctx, m.require("contact_wire"));
     c.messenger_wire = read_wire(ctx, m.require("messenger_wire"));
@@ -557,7 +668,9 @@ void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const 
         s.time_step = non_negative(ctx, *x, dim::time);
         check(ctx, *x, s.time_step < 0.1, "must be less than 0.1 s (0 chooses the default)");
     }
-    const double L = cat.span_length;
+    // With layout rules the spans are known only once laid on the track: check against the longest
+    // span the rules allow here; app::prepare checks the positions again on the built layout.
+    const double L = longest_span(cat);
     const double begin = -cat.ends.entry_spans * L, modelled_end = cat.spans * L,
                  end = (cat.spans + cat.ends.exit_spans) * L;
     const Field* st = m.find("start_position");
@@ -616,7 +729,7 @@ void read_analysis(const Ctx& ctx, const Field& f, AnalysisConfig& a, const Cate
         } else if (from || to) {
             const Field& ff = w.require("from");
             const Field& tf = w.require("to");
-            const double span_end = cat.spans * cat.span_length;
+            const double span_end = cat.spans * longest_span(cat);  // see read_simulation
             a.first_span = a.last_span = 0;
             a.from = quantity(ctx, ff, dim::length);
             check(ctx, ff, a.from >= 0 && a.from < span_end,
@@ -846,6 +959,25 @@ std::string write_case(const Case& c) {
     e << Key << "track" << Value << BeginMap;
     e << Key << "type" << Value << c.track.type;
     e << Key << "heading" << Value << q(c.track.heading_rad, "deg");
+    e << Key << "gauge" << Value << q(c.track.gauge, "m");
+    if (c.track.type == "table") e << Key << "table" << Value << c.track.table;
+    if (c.track.type == "segments") {
+        e << Key << "segments" << Value << YAML::BeginSeq;
+        for (const TrackSegmentConfig& g : c.track.segments) {
+            e << BeginMap;
+            e << Key << "type" << Value << g.type;
+            e << Key << "length" << Value << q(g.length, "m");
+            if (g.type != "straight")
+                e << Key << (g.type == "arc" ? "radius" : "radius_end") << Value
+                  << (g.radius == 0.0 ? std::string("inf") : q(g.radius, "m"));
+            e << Key << "direction" << Value << g.direction;
+            e << Key << (g.type == "clothoid" ? "cross_level_end" : "cross_level") << Value << q(g.cross_level, "mm");
+            e << Key << "grade" << Value << q(g.grade, "%");
+            if (g.grade_end) e << Key << "grade_end" << Value << q(*g.grade_end, "%");
+            e << EndMap;
+        }
+        e << YAML::EndSeq;
+    }
     e << EndMap;
 
     const CatenaryConfig& k = c.catenary;
@@ -854,7 +986,23 @@ std::string write_case(const Case& c) {
     e << Key << "span_length" << Value << q(k.span_length, "m");
     e << Key << "contact_wire_height" << Value << q(k.contact_wire_height, "m");
     e << Key << "encumbrance" << Value << q(k.encumbrance, "m");
-    emit_list(e, "stagger", k.stagger, "m");
+    if (k.layout.rules.empty()) emit_list(e, "stagger", k.stagger, "m");
+    e << Key << "layout" << Value << BeginMap;
+    if (!k.layout.rules.empty()) {
+        e << Key << "rules" << Value << YAML::BeginSeq;
+        for (const LayoutRuleConfig& r : k.layout.rules) {
+            e << YAML::Flow << BeginMap;
+            e << Key << "radius" << Value << (r.radius == 0.0 ? std::string("inf") : q(r.radius, "m"));
+            e << Key << "max_span" << Value << q(r.max_span, "m");
+            e << Key << "b1" << Value << q(r.b1, "mm");
+            e << Key << "b2" << Value << q(r.b2, "mm");
+            e << EndMap;
+        }
+        e << YAML::EndSeq;
+    }
+    e << Key << "span_step" << Value << q(k.layout.span_step, "m");
+    e << Key << "masts" << Value << k.layout.masts;
+    e << EndMap;
     emit_wire(e, "contact_wire", k.contact_wire);
     emit_wire(e, "messenger_wire", k.messenger_wire);
     e << Key << "droppers" << Value << BeginMap;

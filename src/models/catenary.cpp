@@ -2,6 +2,7 @@
 
 #include <chrono>
 #include <cmath>
+#include <limits>
 #include <fmt/format.h>
 
 #include "core/error.hpp"
@@ -74,11 +75,10 @@ WireMesh mesh_wire(fem::FeModel& fe, const std::vector<AttachPoint>& pts, int n,
 // Vertical sag of the messenger below its support chord, from the equilibrium of a taut string
 // with horizontal tension T under its weight and the dropper loads: sag(x) = M(x) / T, M the
 // simply supported bending moment (Irvine, Cable Structures, §1). Only the starting guess of the
-// initialisation; the mesh update makes it exact for the FE model.
-std::vector<double> messenger_sag_guess(const CatenaryConfig& c, double g) {
-    const auto& a = c.droppers.positions;
+// initialisation; the mesh update makes it exact for the FE model. `a` are the dropper positions
+// along this span of length L.
+std::vector<double> messenger_sag_guess(const CatenaryConfig& c, const std::vector<double>& a, double L, double g) {
     const std::size_t n = a.size();
-    const double L = c.span_length;
     std::vector<double> load(n);
     for (std::size_t i = 0; i < n; ++i) {
         const double left = i == 0 ? 0.0 : a[i - 1];
@@ -98,47 +98,140 @@ std::vector<double> messenger_sag_guess(const CatenaryConfig& c, double g) {
     return sag;
 }
 
-double stagger_at_support(const CatenaryConfig& c, int k) {
-    const auto m = static_cast<int>(c.stagger.size());
-    return c.stagger[static_cast<std::size_t>(((k % m) + m) % m)];
-}
-
 const RayleighConfig& group_damping(const DampingConfig& d, const std::optional<RayleighConfig>& o) {
     return o ? *o : d.global;
+}
+
+constexpr double kStraightRadius = std::numeric_limits<double>::infinity();
+
+double radius_of(double curvature) { return curvature == 0.0 ? kStraightRadius : 1.0 / std::abs(curvature); }
+
+// The layout rule for a track radius R: the row with the largest radius not above R (Table 16.1
+// rows are lower bounds of their radius band; a straight row, radius ∞, covers only straight track).
+const LayoutRuleConfig& rule_for(const LayoutConfig& lay, double R, double s) {
+    const LayoutRuleConfig* best = nullptr;
+    for (const LayoutRuleConfig& r : lay.rules) {
+        const double rr = r.radius == 0.0 ? kStraightRadius : r.radius;
+        if (rr <= R && (!best || rr > (best->radius == 0.0 ? kStraightRadius : best->radius))) best = &r;
+    }
+    if (!best)
+        throw InputError(lay.source.file, lay.source.line, lay.source.key + ".rules",
+                         fmt::format("no layout rule covers the track radius {:.0f} m at s = {:.1f} m: add a row with a "
+                                     "radius of at most {:.0f} m (tighter curves need their own span length and "
+                                     "stagger)", R, s, R));
+    return *best;
+}
+
+// Span starting at s (direction +1) or ending at s (direction −1) from the layout rules: as long as
+// the rule allows at the tightest radius along the span, rounded down to span_step.
+double span_from_rules(const LayoutConfig& lay, const geometry::TrackGeometry& track, double s, int direction) {
+    double l = rule_for(lay, radius_of(track.frame(s).curvature), s).max_span;
+    for (int it = 0; it < 10; ++it) {  // l only decreases: the tightest radius over a shorter span is not tighter
+        double R = kStraightRadius;
+        const int n = std::max(2, static_cast<int>(std::ceil(l)));  // radius sampled every ≤ 1 m
+        for (int i = 0; i <= n; ++i) R = std::min(R, radius_of(track.frame(s + direction * l * i / n).curvature));
+        const double l_new = rule_for(lay, R, s).max_span;
+        if (l_new >= l) break;
+        l = l_new;
+    }
+    const double stepped = std::floor(l / lay.span_step + 1e-9) * lay.span_step;
+    return stepped > 0.0 ? stepped : l;
 }
 
 // Everything of the layout that does not change during the initialisation.
 struct Layout {
     int total_spans = 0;
     std::vector<double> support_s;    // track position of each support; 0 = start of the first modelled span
+    std::vector<double> stagger_m;    // lateral offset of the contact wire at each support, + along η
+    std::vector<double> radius_m;     // track radius at each support (∞ on straight track)
+    std::vector<bool> mast_left;      // the mast of each support is left of the track
     std::vector<AttachPoint> cw, mw;  // attachment points of each wire
     std::vector<double> dropper_s;
 };
 
+// Support positions: constant spans, or spans from the layout rules laid forwards from s = 0 and
+// backwards for the entry spans.
+std::vector<double> support_positions(const CatenaryConfig& c, const geometry::TrackGeometry& track) {
+    const int n_entry = c.ends.entry_spans, total = c.ends.entry_spans + c.spans + c.ends.exit_spans;
+    std::vector<double> s(static_cast<std::size_t>(total) + 1);
+    if (c.layout.rules.empty()) {
+        for (int k = 0; k <= total; ++k) s[static_cast<std::size_t>(k)] = (k - n_entry) * c.span_length;
+        return s;
+    }
+    s[static_cast<std::size_t>(n_entry)] = 0.0;
+    for (int k = n_entry; k < total; ++k)
+        s[static_cast<std::size_t>(k + 1)] = s[static_cast<std::size_t>(k)] + span_from_rules(c.layout, track, s[static_cast<std::size_t>(k)], +1);
+    for (int k = n_entry; k > 0; --k)
+        s[static_cast<std::size_t>(k - 1)] = s[static_cast<std::size_t>(k)] - span_from_rules(c.layout, track, s[static_cast<std::size_t>(k)], -1);
+    return s;
+}
+
 Layout make_layout(const CatenaryConfig& c, const geometry::TrackGeometry& track, double g) {
     Layout lay;
     lay.total_spans = c.ends.entry_spans + c.spans + c.ends.exit_spans;
-    const double L = c.span_length;
-    const std::vector<double> sag = messenger_sag_guess(c, g);
+    lay.support_s = support_positions(c, track);
+    const Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
+    // Cantilever positions (thesis Eq. 16.1–16.2): r_cw = r_t + A_t [0, ±b, h_cw] in the track frame
+    // (A_t includes the cant); the messenger is the encumbrance h_e above it, vertically (the mast).
+    std::vector<Eigen::Vector3d> r_cw, r_mw;
+    const auto ns = lay.support_s.size();
+    std::vector<double> kappa(ns);
+    for (std::size_t k = 0; k < ns; ++k) kappa[k] = track.frame(lay.support_s[k]).curvature;
+    // Which way is "outside" at each support: away from the centre of its curve; on straight track,
+    // of the nearest curved support (so the zig-zag keeps its phase into a curve), else the right.
+    std::vector<int> outside(ns, -1);  // +1: outside is +η (left), −1: −η (right)
+    for (std::size_t k = 0; k < ns; ++k) {
+        for (std::size_t d = 0; d < ns; ++d) {
+            const double kb = k >= d ? kappa[k - d] : 0.0, kf = k + d < ns ? kappa[k + d] : 0.0;
+            const double kn = kb != 0.0 ? kb : kf;
+            if (kn != 0.0) { outside[k] = kn > 0.0 ? -1 : +1; break; }
+        }
+    }
+    for (int k = 0; k <= lay.total_spans; ++k) {
+        const auto ku = static_cast<std::size_t>(k);
+        const double s = lay.support_s[ku];
+        const geometry::TrackFrame f = track.frame(s);
+        const double R = radius_of(f.curvature);
+        double b = 0.0;
+        if (c.layout.rules.empty()) {
+            const auto m = static_cast<int>(c.stagger.size());
+            b = c.stagger[static_cast<std::size_t>(((k % m) + m) % m)];
+        } else {
+            const LayoutRuleConfig& rule = rule_for(c.layout, R, s);
+            const double b_out = (k % 2 == 0) ? rule.b1 : rule.b2;  // + towards the outside of the curve
+            b = outside[ku] * b_out;
+        }
+        const bool left = c.layout.masts == "outside" ? outside[ku] > 0 : c.layout.masts == "left";
+        lay.stagger_m.push_back(b);
+        lay.radius_m.push_back(R);
+        lay.mast_left.push_back(left);
+        r_cw.push_back(f.to_world({0.0, b, c.contact_wire_height}));
+        r_mw.push_back(r_cw.back() + c.encumbrance * up_W);
+    }
+    // Droppers (Eq. 16.3): along the chord between successive cantilevers, at the span table's
+    // positions scaled by chord length / normalised span, with the pre-sag and the messenger vertically
+    // above (droppers hang vertically). The pre-sag of the table is used as given [A: Eq. 16.3 does
+    // not scale it; with layout rules a shorter span keeps the pre-sag of the normalised span].
     int dropper = 0;
     for (int k = 0; k <= lay.total_spans; ++k) {
-        const double s0 = (k - c.ends.entry_spans) * L;  // entry spans at negative positions
-        lay.support_s.push_back(s0);
-        const double b0 = stagger_at_support(c, k);
-        const geometry::TrackFrame f0 = track.frame(s0);
-        // Eq. 5.1–5.2: r_cw = r_t + A_t [0, ±b, h_cw],  r_mw = r_cw + A_t [0, 0, h_e].
-        lay.cw.push_back({s0, f0.to_world({0.0, b0, c.contact_wire_height}), k, -1});
-        lay.mw.push_back({s0, f0.to_world({0.0, b0, c.contact_wire_height + c.encumbrance}), k, -1});
+        const auto ku = static_cast<std::size_t>(k);
+        lay.cw.push_back({lay.support_s[ku], r_cw[ku], k, -1});
+        lay.mw.push_back({lay.support_s[ku], r_mw[ku], k, -1});
         if (k == lay.total_spans) break;
-        const double b1 = stagger_at_support(c, k + 1);
-        for (std::size_t i = 0; i < c.droppers.positions.size(); ++i, ++dropper) {
-            const double x = c.droppers.positions[i];
-            const double s = s0 + x;
-            const double b = b0 + (b1 - b0) * x / L;  // straight in plan between supports
+        const Eigen::Vector3d chord = r_cw[ku + 1] - r_cw[ku];
+        const double l_cw = chord.norm();
+        const Eigen::Vector3d u = chord / l_cw;
+        const double scale = l_cw / c.span_length;
+        std::vector<double> a;
+        for (double x : c.droppers.positions) a.push_back(x * scale);
+        const std::vector<double> sag = messenger_sag_guess(c, a, l_cw, g);
+        const double s0 = lay.support_s[ku], s1 = lay.support_s[ku + 1];
+        for (std::size_t i = 0; i < a.size(); ++i, ++dropper) {
             const double presag = c.droppers.presag.empty() ? 0.0 : c.droppers.presag[i];
-            const geometry::TrackFrame f = track.frame(s);
-            lay.cw.push_back({s, f.to_world({0.0, b, c.contact_wire_height - presag}), -1, dropper});
-            lay.mw.push_back({s, f.to_world({0.0, b, c.contact_wire_height + c.encumbrance - sag[i]}), -1, dropper});
+            const Eigen::Vector3d on_chord = r_cw[ku] + a[i] * u;
+            const double s = s0 + (s1 - s0) * (a[i] / l_cw);  // track position, chord fraction
+            lay.cw.push_back({s, on_chord - presag * up_W, -1, dropper});
+            lay.mw.push_back({s, on_chord + (c.encumbrance - sag[i]) * up_W, -1, dropper});
             lay.dropper_s.push_back(s);
         }
     }
@@ -155,7 +248,7 @@ struct Built {
 };
 
 Built build_mesh(const CatenaryConfig& c, const Layout& lay, const std::vector<Eigen::Vector3d>& mw_nodes_W,
-                 const std::vector<double>& dropper_tension, const geometry::TrackGeometry& track) {
+                 const std::vector<double>& dropper_tension) {
     Built b;
     fem::FeModel& fe = b.fe;
     const DampingConfig& d = c.damping;
@@ -164,7 +257,8 @@ Built build_mesh(const CatenaryConfig& c, const Layout& lay, const std::vector<E
                          rayleigh(group_damping(d, d.messenger_wire)), rayleigh(group_damping(d, d.droppers)),
                          rayleigh(group_damping(d, d.steady_arms))};
     fe.damping_group_names = {"global", "contact_wire", "messenger_wire", "droppers", "steady_arms"};
-    const Eigen::Vector3d up_W = track.frame(0.0).normal();
+    // Reference vector of the wire beams' local y–z axes: vertical (the wires are near horizontal).
+    const Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
     const int n = c.mesh.elements_between_droppers;
     b.cw = mesh_wire(fe, lay.cw, n, c.contact_wire, kContactWire, up_W);
     b.mw = mesh_wire(fe, lay.mw, n, c.messenger_wire, kMessengerWire, up_W);
@@ -206,10 +300,13 @@ void pin_supports(Built& b) {
 }
 
 // Step 3: replace the support pins by pre-stressed steady arms / messenger supports, and apply
-// the end conditions.
-void add_supports(const CatenaryConfig& c, Built& b, const std::vector<Eigen::Vector3d>& cw_reaction,
-                  const std::vector<Eigen::Vector3d>& mw_reaction, const std::vector<Eigen::Vector3d>& tangent_W) {
+// the end conditions. Returns what each steady arm carries (CatenaryModel::steady_arms).
+std::vector<SteadyArmInfo> add_supports(const CatenaryConfig& c, const Layout& lay, Built& b,
+                                        const std::vector<Eigen::Vector3d>& cw_reaction,
+                                        const std::vector<Eigen::Vector3d>& mw_reaction,
+                                        const geometry::TrackGeometry& track) {
     fem::FeModel& fe = b.fe;
+    std::vector<SteadyArmInfo> arms;
     const std::size_t ns = b.cw_support_nodes.size();
     const bool absorbing = c.ends.termination == "absorbing";
     for (std::size_t k = 0; k < ns; ++k) {
@@ -220,19 +317,35 @@ void add_supports(const CatenaryConfig& c, Built& b, const std::vector<Eigen::Ve
             fe.constraints.push_back(fem::Constraint::pinned(mw));
             continue;
         }
+        const geometry::TrackFrame frame = track.frame(lay.support_s[k]);
         // The reaction along the track (at the wire ends: the whole wire tension, anchored by the
         // termination) is not the steady arm's; it stays in an along-track pin at the ends and is
         // kept as a constant force elsewhere (where it is ~0 on regular spans).
-        const Eigen::Vector3d& t = tangent_W[k];
+        const Eigen::Vector3d t = frame.tangent();
         const Eigen::Vector3d along = cw_reaction[k].dot(t) * t;
-        // Steady arm, pull-off: a hinged bar along the force it must supply, T e = R⊥ − (m/2)·g
-        // (the consistent bar load puts half the arm's weight on the wire end).
+        // Steady arm: a hinged bar along the force it must supply, T e = R⊥ − (m/2)·g (the consistent
+        // bar load puts half the arm's weight on the wire end); its orientation follows from that
+        // force, thesis §16.3.4 and Fig. 16.7 (b). If the force points towards the mast the arm pulls
+        // the wire to the mast (pull-off), otherwise it holds it away from the mast (push-off).
         const Eigen::Vector3d need = cw_reaction[k] - along - 0.5 * c.steady_arm.mass * fe.gravity_W;
         const double T = need.norm();
         if (T < 1e-6)
             throw NumericalError(fmt::format("steady arm at support {} carries no force, so it would not hold the contact "
                                              "wire; give the contact wire a stagger or a pre-sag", k));
         const Eigen::Vector3d e = need / T;
+        const Eigen::Vector3d lateral_W = Eigen::Vector3d::UnitZ().cross(t).normalized();  // horizontal, left
+        const Eigen::Vector3d to_mast_W = lay.mast_left[k] ? lateral_W : Eigen::Vector3d(-lateral_W);
+        SteadyArmInfo info;
+        info.s_m = lay.support_s[k];
+        info.stagger_m = lay.stagger_m[k];
+        info.radius_m = lay.radius_m[k];
+        info.mast_left = lay.mast_left[k];
+        info.lateral_force_N = need.dot(to_mast_W);  // thesis Fig. 16.21: + acting away from the pole on the arm
+        info.vertical_force_N = need.z();
+        info.angle_deg = std::atan2(std::abs(need.z()), std::hypot(need.dot(lateral_W), need.dot(t))) * 180.0 / M_PI;
+        info.pull_off = info.lateral_force_N > 0.0;
+        info.end = end;
+        arms.push_back(info);
         const int hinge = fe.add_node(fe.nodes[static_cast<std::size_t>(cw)].p0_W + c.steady_arm.length * e);
         fe.constraints.push_back(fem::Constraint::pinned(hinge));
         fem::Bar arm;
@@ -265,12 +378,14 @@ void add_supports(const CatenaryConfig& c, Built& b, const std::vector<Eigen::Ve
         }
         if (end) {
             // Absorbing termination: the wire continues beyond the model as a semi-infinite taut string,
-            // whose transverse impedance is a dashpot c = sqrt(T ρ) (world y and z: transverse for a
-            // track along x; on other headings the y dashpot also damps a little along the track).
+            // whose transverse impedance is a dashpot c = sqrt(T ρ), on the two directions normal to
+            // the track tangent at the end (frame S = track frame there).
             for (auto [node, wire] : {std::pair{cw, &c.contact_wire}, std::pair{mw, &c.messenger_wire}}) {
                 fem::SpringDamper dash;
                 dash.i = node;
                 dash.damping[1] = dash.damping[2] = std::sqrt(wire->tension * wire->mass_per_length);
+                dash.R_WS = frame.R_WT;
+                if (dash.R_WS.isIdentity(1e-15)) dash.R_WS.setIdentity();  // exactly world axes: the diagonal form
                 fe.springs.push_back(dash);
             }
             // The contact wire's tension is anchored along the track by a bar pre-stressed with it,
@@ -291,6 +406,7 @@ void add_supports(const CatenaryConfig& c, Built& b, const std::vector<Eigen::Ve
             }
         }
     }
+    return arms;
 }
 
 }  // namespace
@@ -333,23 +449,20 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         }
         return f;
     };
-    // r_i = ζ·u of the contact wire at dropper i (0 when the wire is at its design height).
+    // r_i = z·u of the contact wire at dropper i (0 when the wire is at its design height): the
+    // droppers hang vertically and set the height, not the lateral position, which the chords between
+    // the steady arms fix (Eq. 16.3).
     auto residual = [&](const Built& bm, const fem::FeSystem& sy, const Eigen::MatrixXd& U, Eigen::Index col) {
         Eigen::VectorXd r(nd);
         for (std::size_t i = 0; i < ndrop; ++i) {
             const int node = bm.fe.bars[static_cast<std::size_t>(bm.dropper_bars[i])].i;
-            const Eigen::Vector3d zeta = track.frame(lay.dropper_s[i]).normal();
-            double v = 0.0;
-            for (int k = 0; k < 3; ++k) {
-                const int a = sy.free_dof(node, k);
-                if (a >= 0) v += zeta[k] * U(a, col);
-            }
-            r[static_cast<Eigen::Index>(i)] = v;
+            const int a = sy.free_dof(node, 2);
+            r[static_cast<Eigen::Index>(i)] = a >= 0 ? U(a, col) : 0.0;
         }
         return r;
     };
     for (int iter = 1;; ++iter) {
-        b = build_mesh(c, lay, mw_nodes, {}, track);
+        b = build_mesh(c, lay, mw_nodes, {});
         pin_supports(b);
         sys = fem::assemble(b.fe);
         const fem::FactorisedSpd K(sys.K);
@@ -399,10 +512,8 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     for (int node : b.mw_support_nodes) mw_reac.push_back(fem::support_reaction(sys, u, node));
     // The dropper tension in the loaded state is T0 + k g·u; rebuild the final model with the
     // pre-stress T0 on the updated messenger geometry.
-    Built fin = build_mesh(c, lay, mw_nodes, tension, track);
-    std::vector<Eigen::Vector3d> tangents;
-    for (double s : lay.support_s) tangents.push_back(track.frame(s).tangent());
-    add_supports(c, fin, cw_reac, mw_reac, tangents);
+    Built fin = build_mesh(c, lay, mw_nodes, tension);
+    out.steady_arms = add_supports(c, lay, fin, cw_reac, mw_reac, track);
     const fem::FeSystem fsys = fem::assemble(fin.fe);
     const fem::FactorisedSpd Kf(fsys.K);
     const fem::StaticResult st = fem::solve_static(fin.fe, fsys, Kf, Eigen::VectorXd::Zero(fsys.n));
@@ -418,16 +529,18 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         throw NumericalError(fmt::format("catenary initialisation: a dropper is in compression ({:.1f} N) at the design "
                                          "geometry; the pre-sag or the dropper layout cannot be held by the droppers",
                                          out.init.min_dropper_tension_N));
-    for (std::size_t i = 0; i < ndrop; ++i) {
-        const int node = fin.fe.bars[static_cast<std::size_t>(fin.dropper_bars[i])].i;
-        const double dev = track.frame(lay.dropper_s[i]).normal().dot(fem::node_translation(fsys, st.d, node));
-        out.init.max_deviation_droppers_m = std::max(out.init.max_deviation_droppers_m, std::abs(dev));
-    }
-    for (std::size_t k = 0; k < fin.cw_support_nodes.size(); ++k) {
-        const double dev = track.frame(lay.support_s[k]).normal().dot(
-            fem::node_translation(fsys, st.d, fin.cw_support_nodes[k]));
-        out.init.max_deviation_supports_m = std::max(out.init.max_deviation_supports_m, std::abs(dev));
-    }
+    // Deviation from the design: vertical (what the dropper lengths and the steady arms set) and the
+    // whole displacement (the lateral position is held by the chords between the steady arms).
+    auto deviation = [&](int node, double& vertical, double& full) {
+        const Eigen::Vector3d u = fem::node_translation(fsys, st.d, node);
+        vertical = std::max(vertical, std::abs(u.z()));
+        full = std::max(full, u.norm());
+    };
+    for (std::size_t i = 0; i < ndrop; ++i)
+        deviation(fin.fe.bars[static_cast<std::size_t>(fin.dropper_bars[i])].i, out.init.max_deviation_droppers_m,
+                  out.init.max_position_error_m);
+    for (int node : fin.cw_support_nodes)
+        deviation(node, out.init.max_deviation_supports_m, out.init.max_position_error_m);
 
     out.fe = std::move(fin.fe);
     out.contact_wire_chain = fin.cw.beams;
@@ -439,7 +552,8 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     out.contact_wire_radius = contact_wire_radius(c);
     out.span_length = c.span_length;
     out.first_span_start_s = 0.0;
-    out.last_span_end_s = c.spans * c.span_length;
+    out.last_span_end_s = lay.support_s[static_cast<std::size_t>(c.ends.entry_spans + c.spans)];
+    out.entry_spans = c.ends.entry_spans;
     out.counts.spans = lay.total_spans;
     out.counts.droppers = static_cast<int>(ndrop);
     out.counts.nodes = static_cast<int>(out.fe.nodes.size());

@@ -43,11 +43,27 @@ struct CatenaryCounts {
 
 struct InitialisationReport {
     int geometry_iterations = 0;
-    double max_deviation_droppers_m = 0.0;  // |ζ·u| of the contact wire at droppers after init
+    double max_deviation_droppers_m = 0.0;  // |u_z|, vertical, of the contact wire at droppers after init
     double max_deviation_supports_m = 0.0;  // same at the supports (steady arms)
+    double max_position_error_m = 0.0;      // |u|, whole displacement, at droppers and supports
     double min_dropper_tension_N = 0.0;
     double max_dropper_tension_N = 0.0;
     double seconds = 0.0;
+};
+
+// What a steady arm carries after the initialisation (thesis §16.6.2, Fig. 16.20–16.21).
+struct SteadyArmInfo {
+    double s_m = 0.0;              // track position of the support
+    double stagger_m = 0.0;        // lateral offset of the contact wire there, + along η (left)
+    double radius_m = 0.0;         // track radius there (∞: straight)
+    bool mast_left = false;        // the mast stands left of the track
+    // Horizontal force of the contact wire on the arm across the track, + acting away from the mast
+    // (thesis Fig. 16.21): positive means the arm pulls the wire towards the mast, pull-off.
+    double lateral_force_N = 0.0;
+    double vertical_force_N = 0.0; // vertical force the arm supplies to the wire (+ up)
+    double angle_deg = 0.0;        // angle of the arm with the horizontal plane
+    bool pull_off = false;         // pull-off (true) or push-off
+    bool end = false;              // at a wire end (absorbing termination)
 };
 
 struct CatenaryModel {
@@ -61,7 +77,9 @@ struct CatenaryModel {
     double contact_wire_radius = 0.0;    // m, sqrt(A/π)
     double first_span_start_s = 0.0;     // track position of the first modelled (non-entry) span: 0
     double last_span_end_s = 0.0;        // end of the last modelled span
-    double span_length = 0.0;
+    double span_length = 0.0;            // normalised span of the dropper table (cfg.span_length)
+    int entry_spans = 0;                 // support_s[entry_spans] = first_span_start_s
+    std::vector<SteadyArmInfo> steady_arms;  // one per support with a steady arm, in order
     CatenaryCounts counts;
     InitialisationReport init;
 };

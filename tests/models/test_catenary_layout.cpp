@@ -1,0 +1,198 @@
+// Catenary layout on general track (thesis §16.3): masts, span lengths and staggers from layout
+// rules against curve radius (Table 16.1 form), pull-off / push-off steady arms from the lateral
+// force, and the initialised contact wire at its design position (Eq. 16.1–16.3) in curves.
+//
+// The catenary is the benchmark catenary of examples/curve-insertion/ (data file §1); the tracks
+// are built here from segments.
+#include "models/catenary.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+#include <string>
+
+#include "core/case.hpp"
+#include "core/error.hpp"
+#include "fem/nonlinear.hpp"
+#include "fem/solver.hpp"
+#include "geometry/curved_track.hpp"
+#include "io/case_loader.hpp"
+
+using namespace railcosim;
+using Eigen::Vector3d;
+using Eigen::VectorXd;
+
+namespace {
+
+const Case& curve_case() {
+    static const Case c = io::load_case(std::string(RAILCOSIM_SOURCE_DIR) + "/examples/curve-insertion/r4000.yaml");
+    return c;
+}
+
+// Straight 200 m, clothoid 150 m to R, arc 600 m, all turning left with 150 mm cross level.
+geometry::CurvedTrack left_curve(double R) {
+    using K = geometry::Segment::Kind;
+    const double cant = -geometry::cant_from_cross_level(0.15, 1.5);  // left curve: right rail raised
+    return geometry::CurvedTrack::from_segments(
+        {{K::Straight, 200.0, 0.0, 0.0, 0.0}, {K::Clothoid, 150.0, 1.0 / R, cant, 0.0}, {K::Arc, 600.0, 1.0 / R, cant, 0.0}});
+}
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Static {
+    fem::FeSystem sys;
+    VectorXd d;
+};
+
+Static solve_static(const models::CatenaryModel& m) {
+    Static s;
+    s.sys = fem::assemble(m.fe);
+    const fem::FactorisedSpd K(s.sys.K);
+    s.d = fem::solve_static(m.fe, s.sys, K, VectorXd::Zero(s.sys.n)).d;
+    return s;
+}
+
+Vector3d loaded_position(const models::CatenaryModel& m, const Static& st, int node) {
+    return m.fe.nodes[static_cast<std::size_t>(node)].p0_W + fem::node_translation(st.sys, st.d, node);
+}
+
+}  // namespace
+
+// Rules in the form of Table 16.1 (catenary A): the spans shorten where the rules say, every span
+// is the longest the tightest radius along it allows (a multiple of span_step), and each support's
+// stagger is b1/b2 of its radius band, + towards the outside of the curve.
+TEST(CatenaryLayout, SpansAndStaggersFollowTheRulesForEachRadiusBand) {
+    CatenaryConfig c = curve_case().catenary;
+    c.spans = 16;
+    c.ends.entry_spans = c.ends.exit_spans = 1;
+    c.layout.rules = {{0.0, 55.0, 0.2, -0.2}, {3000.0, 52.0, 0.2, 0.05}, {1000.0, 45.0, 0.3, 0.3}};
+    c.layout.span_step = 1.0;
+    const geometry::CurvedTrack track = left_curve(1000.0);
+    const models::CatenaryModel m = models::build_catenary(c, track);
+    ASSERT_EQ(m.support_s.size(), static_cast<std::size_t>(c.spans + 3));
+    auto radius = [&](double s) {
+        const double k = track.frame(s).curvature;
+        return k == 0.0 ? kInf : 1.0 / std::abs(k);
+    };
+    auto rule = [&](double R) -> const LayoutRuleConfig& {
+        return R == kInf ? c.layout.rules[0] : R >= 3000.0 ? c.layout.rules[1] : c.layout.rules[2];
+    };
+    int shortened = 0;
+    for (std::size_t k = 0; k + 1 < m.support_s.size(); ++k) {
+        const double a = m.support_s[k], b = m.support_s[k + 1];
+        if (k < static_cast<std::size_t>(c.ends.entry_spans)) continue;  // entry span: laid backwards
+        double R = kInf;
+        for (int i = 0; i <= 200; ++i) R = std::min(R, radius(a + (b - a) * i / 200.0));
+        double limit = rule(R).max_span;
+        // The span is the longest allowed: one metre more would reach a tighter band or exceed the row.
+        EXPECT_LE(b - a, limit + 1e-9) << "span " << k << " at " << a << " m";
+        EXPECT_NEAR(std::fmod(b - a, 1.0), 0.0, 1e-9) << "span " << k;
+        double R_longer = kInf;
+        for (int i = 0; i <= 200; ++i) R_longer = std::min(R_longer, radius(a + (b - a + 1.0) * i / 200.0));
+        EXPECT_GT(b - a + 1.0, rule(R_longer).max_span) << "span " << k << " could be 1 m longer";
+        if (b - a < 55.0 - 1e-9) ++shortened;
+    }
+    EXPECT_GT(shortened, 8) << "the 1000 m curve must shorten the spans";
+    // Staggers: b1 at the even supports, b2 at the odd ones, + outside = −η in a left curve, and the
+    // straight part keeps the phase of the curve ahead.
+    ASSERT_EQ(m.steady_arms.size(), m.support_s.size());
+    for (std::size_t k = 0; k < m.steady_arms.size(); ++k) {
+        const models::SteadyArmInfo& a = m.steady_arms[k];
+        const LayoutRuleConfig& r = rule(radius(a.s_m));
+        const double b_out = k % 2 == 0 ? r.b1 : r.b2;
+        EXPECT_NEAR(a.stagger_m, -b_out, 1e-12) << "support " << k << " at " << a.s_m << " m";
+        EXPECT_EQ(a.radius_m, radius(a.s_m));
+        EXPECT_FALSE(a.mast_left) << "masts outside a left curve stand on the right";
+    }
+}
+
+// The steady arm is pull-off when the contact wire pulls it away from the mast. Independent check:
+// the horizontal resultant of the wire tension at a support is T (u_next − u_prev), with u the unit
+// chords of the adjacent spans; the arm must supply its opposite.
+TEST(CatenaryLayout, SteadyArmsArePullOffOrPushOffAsTheLateralForceDictates) {
+    CatenaryConfig c = curve_case().catenary;
+    c.spans = 14;
+    const geometry::CurvedTrack track = left_curve(2000.0);
+    const models::CatenaryModel m = models::build_catenary(c, track);
+    const double h = c.contact_wire_height, T = c.contact_wire.tension;
+    int pull = 0, push = 0;
+    for (std::size_t k = 1; k + 1 < m.steady_arms.size(); ++k) {
+        const models::SteadyArmInfo& a = m.steady_arms[k];
+        auto at = [&](std::size_t i) {
+            return track.frame(m.support_s[i]).to_world({0.0, m.steady_arms[i].stagger_m, h});
+        };
+        const Vector3d u_prev = (at(k) - at(k - 1)).normalized(), u_next = (at(k + 1) - at(k)).normalized();
+        const Vector3d pull_of_wire = T * (u_next - u_prev);  // force of the wire tension on the support
+        const Vector3d t = track.frame(a.s_m).tangent();
+        const Vector3d left = Vector3d::UnitZ().cross(t).normalized();
+        const Vector3d to_mast = a.mast_left ? left : Vector3d(-left);
+        // The arm supplies −(wire's pull) horizontally; + towards the mast = pull-off (thesis Fig. 16.21).
+        const double expected = -pull_of_wire.dot(to_mast);
+        EXPECT_NEAR(a.lateral_force_N, expected, 0.05 * std::abs(expected) + 2.0) << "support " << k;
+        EXPECT_EQ(a.pull_off, expected > 0.0) << "support " << k << " at " << a.s_m << " m";
+        EXPECT_NEAR(a.angle_deg, std::atan2(std::abs(a.vertical_force_N), std::abs(a.lateral_force_N)) * 180.0 / M_PI, 1.0);
+        (a.pull_off ? pull : push)++;
+    }
+    // Zig-zag on straight track with the masts on one side alternates; in the 2000 m curve with
+    // ±200 mm every arm pulls the wire outwards, towards the masts.
+    EXPECT_GT(pull, 0);
+    EXPECT_GT(push, 0);
+    for (const models::SteadyArmInfo& a : m.steady_arms) {
+        if (a.radius_m != 2000.0 || a.end) continue;
+        EXPECT_TRUE(a.pull_off) << "arm at " << a.s_m << " m in the curve";
+    }
+}
+
+// After the initialisation the statically loaded contact wire lies at its design position (Eq.
+// 16.1–16.3) at every support and dropper within 0.5 mm, in a canted 4000 m curve and its
+// transition: supports at r_t + A_t [0, b, h_cw], droppers on the chord between the supports with
+// the pre-sag below.
+TEST(CatenaryLayout, LoadedContactWireIsAtItsDesignPositionInCurves) {
+    const Case& kase = curve_case();
+    const CatenaryConfig& c = kase.catenary;
+    const geometry::CurvedTrack track = geometry::CurvedTrack::from_segments(
+        {{geometry::Segment::Kind::Straight, 220.0, 0.0, 0.0, 0.0},
+         {geometry::Segment::Kind::Clothoid, 275.0, 1.0 / 4000.0, -geometry::cant_from_cross_level(0.16, 1.5), 0.0},
+         {geometry::Segment::Kind::Arc, 715.0, 1.0 / 4000.0, -geometry::cant_from_cross_level(0.16, 1.5), 0.0}});
+    const models::CatenaryModel m = models::build_catenary(c, track);
+    const Static st = solve_static(m);
+    std::vector<Vector3d> r_cw;
+    for (std::size_t k = 0; k < m.support_s.size(); ++k)
+        r_cw.push_back(track.frame(m.support_s[k]).to_world({0.0, m.steady_arms[k].stagger_m, c.contact_wire_height}));
+    double worst_support = 0.0, worst_dropper = 0.0;
+    for (std::size_t k = 0; k < m.cw_support_nodes.size(); ++k)
+        worst_support = std::max(worst_support, (loaded_position(m, st, m.cw_support_nodes[k]) - r_cw[k]).norm());
+    const std::size_t per_span = c.droppers.positions.size();
+    for (std::size_t i = 0; i < m.cw_dropper_nodes.size(); ++i) {
+        const std::size_t span = i / per_span, j = i % per_span;
+        const Vector3d chord = r_cw[span + 1] - r_cw[span];
+        const Vector3d design = r_cw[span] + c.droppers.positions[j] * chord / c.span_length -
+                                c.droppers.presag[j] * Vector3d::UnitZ();
+        worst_dropper = std::max(worst_dropper, (loaded_position(m, st, m.cw_dropper_nodes[i]) - design).norm());
+    }
+    std::printf("[ info ] 4000 m curve: loaded contact wire off its design position by at most %.4f mm at "
+                "supports, %.4f mm at droppers\n", worst_support * 1e3, worst_dropper * 1e3);
+    EXPECT_LT(worst_support, 0.5e-3);
+    EXPECT_LT(worst_dropper, 0.5e-3);
+    // The track's cant tilts the cantilever positions: the contact wire at a curve support is not
+    // at h_cw above the centreline vertically but along the canted normal.
+    const geometry::TrackFrame f = track.frame(m.support_s.back() - 100.0);
+    EXPECT_GT(std::abs(f.normal().y()), 0.1);
+}
+
+// A radius tighter than every rule is a clear input error, naming the layout key.
+TEST(CatenaryLayout, RadiusWithoutARuleIsAnInputError) {
+    CatenaryConfig c = curve_case().catenary;
+    c.layout.rules = {{0.0, 55.0, 0.2, -0.2}, {3000.0, 55.0, 0.2, 0.0}};
+    c.layout.source = {"case.yaml", 12, "catenary.layout"};
+    const geometry::CurvedTrack track = left_curve(1000.0);
+    try {
+        (void)models::build_catenary(c, track);
+        FAIL() << "expected an InputError";
+    } catch (const InputError& e) {
+        const std::string what = e.what();
+        EXPECT_NE(what.find("catenary.layout.rules"), std::string::npos) << what;
+        EXPECT_NE(what.find("no layout rule covers the track radius"), std::string::npos) << what;
+    }
+}
