@@ -146,6 +146,25 @@ struct LayoutConfig {
     SourceRef source;
 };
 
+// catenary.sections: tensioning sections and their overlaps (thesis §13.2, §13.5, Fig. 13.2). Each
+// section is an independent catenary (its own wires, droppers and steady arms) over consecutive
+// supports of the one support grid; successive sections share the `overlap_spans` spans of their
+// overlap. In an N-span overlap (supports o_0 … o_N) the outgoing wire runs at the working height
+// up to o_⌊N/2⌋ and then rises linearly to `rise` at its anchor support o_N; the incoming one
+// mirrors it (risen `rise` at its anchor o_0, working height from o_{N−⌊N/2⌋}). In the overlap the
+// two contact wires are `separation` apart laterally (outgoing on the left), and at its anchor
+// support each wire is a further `anchor_offset` away from the track centre. Interior section ends
+// (the anchors in overlaps) are pinned; the line's two ends take catenary.ends.
+struct SectionsConfig {
+    int spans_per_section = 0;  // spans of each section, its overlaps included; 0 = one section
+    int overlap_spans = 3;
+    double rise = 0.5;          // m, out-of-running contact wire above the working height at its anchor
+    double separation = 0.2;    // m, lateral distance of the two contact wires in the overlap
+    double anchor_offset = 0.5; // m, further lateral offset of a wire at its anchor support
+    double max_section_length = 1500.0;  // m, longest section allowed (thesis §13.2: at most 1.5 km)
+    SourceRef source;
+};
+
 struct CatenaryConfig {
     int spans = 0;                       // required, number of spans (not counting entry/exit spans)
     // m, required. The span length with constant spans; with layout rules, the normalised span of the
@@ -157,6 +176,7 @@ struct CatenaryConfig {
     // used with layout rules.
     std::vector<double> stagger = {0.0};
     LayoutConfig layout;
+    SectionsConfig sections;
     WireConfig contact_wire;
     WireConfig messenger_wire;
     DropperConfig droppers;

@@ -511,7 +511,7 @@ void read_damping(const Ctx& ctx, const Field& f, DampingConfig& d) {
 
 void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
     Map m(ctx, f,
-          {"spans", "span_length", "contact_wire_height", "encumbrance", "stagger", "layout", "contact_wire",
+          {"spans", "span_length", "contact_wire_height", "encumbrance", "stagger", "layout", "sections", "contact_wire",
            "messenger_wire", "droppers", "steady_arm", "messenger_support", "damping", "ends", "mesh"});
     c.source = SourceRef{ctx.file, m.line(), m.path()};
     const Field& spans = m.require("spans");
@@ -534,6 +534,19 @@ void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
         read_layout(ctx, *x, c.layout);
         if (const Field* st = m.find("stagger"); st && !c.layout.rules.empty())
             ctx.fail(st->line(), st->path, "with catenary.layout.rules the staggers come from the rules: leave stagger out");
+    }
+    if (const Field* x = m.find("sections")) {
+        Map sm(ctx, *x, {"spans_per_section", "overlap_spans", "rise", "separation", "anchor_offset"});
+        SectionsConfig& sc = c.sections;
+        sc.source = SourceRef{ctx.file, sm.line(), sm.path()};
+        const Field& per = sm.require("spans_per_section", "spans of each section, its overlaps included");
+        sc.spans_per_section = static_cast<int>(integer(ctx, per, 2, 1000));
+        if (const Field* o = sm.find("overlap_spans")) sc.overlap_spans = static_cast<int>(integer(ctx, *o, 1, 9));
+        check(ctx, per, sc.spans_per_section > sc.overlap_spans,
+              "a section must be longer than its overlap (overlap_spans " + std::to_string(sc.overlap_spans) + ")");
+        opt_positive(ctx, sm, "rise", dim::length, sc.rise);
+        opt_non_negative(ctx, sm, "separation", dim::length, sc.separation);
+        opt_non_negative(ctx, sm, "anchor_offset", dim::length, sc.anchor_offset);
     }
     c.contact_wire = read_wire(ctx, m.require("contact_wire"));
     c.messenger_wire = read_wire(ctx, m.require("messenger_wire"));
@@ -1003,6 +1016,15 @@ std::string write_case(const Case& c) {
     e << Key << "span_step" << Value << q(k.layout.span_step, "m");
     e << Key << "masts" << Value << k.layout.masts;
     e << EndMap;
+    if (k.sections.spans_per_section > 0) {
+        e << Key << "sections" << Value << BeginMap;
+        e << Key << "spans_per_section" << Value << k.sections.spans_per_section;
+        e << Key << "overlap_spans" << Value << k.sections.overlap_spans;
+        e << Key << "rise" << Value << q(k.sections.rise, "m");
+        e << Key << "separation" << Value << q(k.sections.separation, "m");
+        e << Key << "anchor_offset" << Value << q(k.sections.anchor_offset, "m");
+        e << EndMap;
+    }
     emit_wire(e, "contact_wire", k.contact_wire);
     emit_wire(e, "messenger_wire", k.messenger_wire);
     e << Key << "droppers" << Value << BeginMap;

@@ -138,15 +138,21 @@ double span_from_rules(const LayoutConfig& lay, const geometry::TrackGeometry& t
     return stepped > 0.0 ? stepped : l;
 }
 
+// One tensioned pair of wires (a section): its cantilevers and droppers in track order.
+struct WireRun {
+    int first_support = 0, last_support = 0;  // grid indices of its end supports
+    std::vector<AttachPoint> cw, mw;          // attachment points of each wire
+    std::vector<double> stagger_m;            // contact-wire lateral offset at each of its supports, + along η
+};
+
 // Everything of the layout that does not change during the initialisation.
 struct Layout {
     int total_spans = 0;
     std::vector<double> support_s;    // track position of each support; 0 = start of the first modelled span
-    std::vector<double> stagger_m;    // lateral offset of the contact wire at each support, + along η
     std::vector<double> radius_m;     // track radius at each support (∞ on straight track)
     std::vector<bool> mast_left;      // the mast of each support is left of the track
-    std::vector<AttachPoint> cw, mw;  // attachment points of each wire
-    std::vector<double> dropper_s;
+    std::vector<WireRun> runs;        // the sections, in track order
+    std::vector<double> dropper_s;    // all droppers, run after run
 };
 
 // Support positions: constant spans, or spans from the layout rules laid forwards from s = 0 and
@@ -166,14 +172,24 @@ std::vector<double> support_positions(const CatenaryConfig& c, const geometry::T
     return s;
 }
 
+// Sections over the support grid 0..total: [first, last] of each (SectionsConfig).
+std::vector<std::pair<int, int>> section_ranges(const CatenaryConfig& c, int total) {
+    const SectionsConfig& sc = c.sections;
+    if (sc.spans_per_section <= 0 || sc.spans_per_section >= total) return {{0, total}};
+    std::vector<std::pair<int, int>> out;
+    for (int a = 0;; a += sc.spans_per_section - sc.overlap_spans) {
+        const int b = std::min(total, a + sc.spans_per_section);
+        out.emplace_back(a, b);
+        if (b == total) break;
+    }
+    return out;
+}
+
 Layout make_layout(const CatenaryConfig& c, const geometry::TrackGeometry& track, double g) {
     Layout lay;
     lay.total_spans = c.ends.entry_spans + c.spans + c.ends.exit_spans;
     lay.support_s = support_positions(c, track);
     const Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
-    // Cantilever positions (thesis Eq. 16.1–16.2): r_cw = r_t + A_t [0, ±b, h_cw] in the track frame
-    // (A_t includes the cant); the messenger is the encumbrance h_e above it, vertically (the mast).
-    std::vector<Eigen::Vector3d> r_cw, r_mw;
     const auto ns = lay.support_s.size();
     std::vector<double> kappa(ns);
     for (std::size_t k = 0; k < ns; ++k) kappa[k] = track.frame(lay.support_s[k]).curvature;
@@ -187,53 +203,88 @@ Layout make_layout(const CatenaryConfig& c, const geometry::TrackGeometry& track
             if (kn != 0.0) { outside[k] = kn > 0.0 ? -1 : +1; break; }
         }
     }
+    std::vector<double> stagger(ns);  // the regular stagger at each support, + along η
     for (int k = 0; k <= lay.total_spans; ++k) {
         const auto ku = static_cast<std::size_t>(k);
         const double s = lay.support_s[ku];
-        const geometry::TrackFrame f = track.frame(s);
-        const double R = radius_of(f.curvature);
-        double b = 0.0;
+        const double R = radius_of(kappa[ku]);
         if (c.layout.rules.empty()) {
             const auto m = static_cast<int>(c.stagger.size());
-            b = c.stagger[static_cast<std::size_t>(((k % m) + m) % m)];
+            stagger[ku] = c.stagger[static_cast<std::size_t>(((k % m) + m) % m)];
         } else {
             const LayoutRuleConfig& rule = rule_for(c.layout, R, s);
             const double b_out = (k % 2 == 0) ? rule.b1 : rule.b2;  // + towards the outside of the curve
-            b = outside[ku] * b_out;
+            stagger[ku] = outside[ku] * b_out;
         }
-        const bool left = c.layout.masts == "outside" ? outside[ku] > 0 : c.layout.masts == "left";
-        lay.stagger_m.push_back(b);
         lay.radius_m.push_back(R);
-        lay.mast_left.push_back(left);
-        r_cw.push_back(f.to_world({0.0, b, c.contact_wire_height}));
-        r_mw.push_back(r_cw.back() + c.encumbrance * up_W);
+        lay.mast_left.push_back(c.layout.masts == "outside" ? outside[ku] > 0 : c.layout.masts == "left");
     }
-    // Droppers (Eq. 16.3): along the chord between successive cantilevers, at the span table's
-    // positions scaled by chord length / normalised span, with the pre-sag and the messenger vertically
-    // above (droppers hang vertically). The pre-sag of the table is used as given [A: Eq. 16.3 does
-    // not scale it; with layout rules a shorter span keeps the pre-sag of the normalised span].
+    const SectionsConfig& sc = c.sections;
+    const auto ranges = section_ranges(c, lay.total_spans);
     int dropper = 0;
-    for (int k = 0; k <= lay.total_spans; ++k) {
-        const auto ku = static_cast<std::size_t>(k);
-        lay.cw.push_back({lay.support_s[ku], r_cw[ku], k, -1});
-        lay.mw.push_back({lay.support_s[ku], r_mw[ku], k, -1});
-        if (k == lay.total_spans) break;
-        const Eigen::Vector3d chord = r_cw[ku + 1] - r_cw[ku];
-        const double l_cw = chord.norm();
-        const Eigen::Vector3d u = chord / l_cw;
-        const double scale = l_cw / c.span_length;
-        std::vector<double> a;
-        for (double x : c.droppers.positions) a.push_back(x * scale);
-        const std::vector<double> sag = messenger_sag_guess(c, a, l_cw, g);
-        const double s0 = lay.support_s[ku], s1 = lay.support_s[ku + 1];
-        for (std::size_t i = 0; i < a.size(); ++i, ++dropper) {
-            const double presag = c.droppers.presag.empty() ? 0.0 : c.droppers.presag[i];
-            const Eigen::Vector3d on_chord = r_cw[ku] + a[i] * u;
-            const double s = s0 + (s1 - s0) * (a[i] / l_cw);  // track position, chord fraction
-            lay.cw.push_back({s, on_chord - presag * up_W, -1, dropper});
-            lay.mw.push_back({s, on_chord + (c.encumbrance - sag[i]) * up_W, -1, dropper});
-            lay.dropper_s.push_back(s);
+    for (std::size_t r = 0; r < ranges.size(); ++r) {
+        WireRun run;
+        run.first_support = ranges[r].first;
+        run.last_support = ranges[r].second;
+        const double length = lay.support_s[static_cast<std::size_t>(run.last_support)] -
+                              lay.support_s[static_cast<std::size_t>(run.first_support)];
+        if (length > sc.max_section_length + 1e-6)
+            throw InputError(sc.source.file.empty() ? c.source.file : sc.source.file,
+                             sc.source.file.empty() ? c.source.line : sc.source.line,
+                             sc.source.file.empty() ? c.source.key + ".sections" : sc.source.key + ".spans_per_section",
+                             fmt::format("section {} is {:.1f} m long, more than {:.0f} m (the wires of one section "
+                                         "are at most 1.5 km long, thesis §13.2): divide the catenary into sections",
+                                         r + 1, length, sc.max_section_length));
+        const bool has_prev = r > 0, has_next = r + 1 < ranges.size();
+        const int N = sc.overlap_spans, m = N / 2;
+        // Cantilever positions (thesis Eq. 16.1–16.2): r_cw = r_t + A_t [0, ±b, h_cw] in the track
+        // frame (A_t includes the cant); the messenger is the encumbrance h_e above it, vertically
+        // (the mast). In overlaps the wire is raised and moved aside as SectionsConfig describes.
+        std::vector<Eigen::Vector3d> r_cw, r_mw;
+        for (int k = run.first_support; k <= run.last_support; ++k) {
+            const auto ku = static_cast<std::size_t>(k);
+            double y = stagger[ku], dh = 0.0;
+            if (has_next && k >= run.last_support - N) {  // outgoing in the overlap at the end
+                const int i = k - (run.last_support - N);
+                if (i > 0) y = 0.5 * sc.separation + (i == N ? sc.anchor_offset : 0.0);
+                if (i > m) dh = sc.rise * (i - m) / (N - m);
+            }
+            if (has_prev && k <= run.first_support + N) {  // incoming in the overlap at the start
+                const int i = k - run.first_support;
+                if (i < N) y = -0.5 * sc.separation - (i == 0 ? sc.anchor_offset : 0.0);
+                if (i < N - m) dh = sc.rise * ((N - m) - i) / (N - m);
+            }
+            run.stagger_m.push_back(y);
+            r_cw.push_back(track.frame(lay.support_s[ku]).to_world({0.0, y, c.contact_wire_height + dh}));
+            r_mw.push_back(r_cw.back() + c.encumbrance * up_W);
         }
+        // Droppers (Eq. 16.3): along the chord between successive cantilevers, at the span table's
+        // positions scaled by chord length / normalised span, with the pre-sag and the messenger
+        // vertically above (droppers hang vertically). The pre-sag of the table is used as given [A:
+        // Eq. 16.3 does not scale it; with layout rules a shorter span keeps the normalised span's].
+        for (int k = run.first_support; k <= run.last_support; ++k) {
+            const auto ku = static_cast<std::size_t>(k), j = static_cast<std::size_t>(k - run.first_support);
+            run.cw.push_back({lay.support_s[ku], r_cw[j], k, -1});
+            run.mw.push_back({lay.support_s[ku], r_mw[j], k, -1});
+            if (k == run.last_support) break;
+            const Eigen::Vector3d chord = r_cw[j + 1] - r_cw[j];
+            const double l_cw = chord.norm();
+            const Eigen::Vector3d u = chord / l_cw;
+            const double scale = l_cw / c.span_length;
+            std::vector<double> a;
+            for (double x : c.droppers.positions) a.push_back(x * scale);
+            const std::vector<double> sag = messenger_sag_guess(c, a, l_cw, g);
+            const double s0 = lay.support_s[ku], s1 = lay.support_s[ku + 1];
+            for (std::size_t i = 0; i < a.size(); ++i, ++dropper) {
+                const double presag = c.droppers.presag.empty() ? 0.0 : c.droppers.presag[i];
+                const Eigen::Vector3d on_chord = r_cw[j] + a[i] * u;
+                const double s = s0 + (s1 - s0) * (a[i] / l_cw);  // track position, chord fraction
+                run.cw.push_back({s, on_chord - presag * up_W, -1, dropper});
+                run.mw.push_back({s, on_chord + (c.encumbrance - sag[i]) * up_W, -1, dropper});
+                lay.dropper_s.push_back(s);
+            }
+        }
+        lay.runs.push_back(std::move(run));
     }
     return lay;
 }
@@ -242,9 +293,13 @@ Layout make_layout(const CatenaryConfig& c, const geometry::TrackGeometry& track
 // steady arms and messenger supports pre-stressed with the reactions (step 3).
 struct Built {
     fem::FeModel fe;
-    WireMesh cw, mw;
+    std::vector<WireMesh> cw, mw;  // per run
     std::vector<int> dropper_bars;
-    std::vector<int> cw_support_nodes, mw_support_nodes;
+    // Every support of every run, run after run: the wire nodes, the grid index, and the kind of
+    // support (a line end, an anchor of a section end in an overlap, or a steady arm).
+    std::vector<int> cw_support_nodes, mw_support_nodes, support_grid;
+    std::vector<int> support_run;
+    std::vector<bool> line_end, anchor;
 };
 
 Built build_mesh(const CatenaryConfig& c, const Layout& lay, const std::vector<Eigen::Vector3d>& mw_nodes_W,
@@ -260,36 +315,53 @@ Built build_mesh(const CatenaryConfig& c, const Layout& lay, const std::vector<E
     // Reference vector of the wire beams' local y–z axes: vertical (the wires are near horizontal).
     const Eigen::Vector3d up_W = Eigen::Vector3d::UnitZ();
     const int n = c.mesh.elements_between_droppers;
-    b.cw = mesh_wire(fe, lay.cw, n, c.contact_wire, kContactWire, up_W);
-    b.mw = mesh_wire(fe, lay.mw, n, c.messenger_wire, kMessengerWire, up_W);
-    if (!mw_nodes_W.empty()) {
-        RAILCOSIM_CHECK(mw_nodes_W.size() == b.mw.nodes.size(), "messenger mesh size");
-        for (std::size_t k = 0; k < b.mw.nodes.size(); ++k) fe.nodes[static_cast<std::size_t>(b.mw.nodes[k])].p0_W = mw_nodes_W[k];
+    for (const WireRun& run : lay.runs) {
+        b.cw.push_back(mesh_wire(fe, run.cw, n, c.contact_wire, kContactWire, up_W));
+        b.mw.push_back(mesh_wire(fe, run.mw, n, c.messenger_wire, kMessengerWire, up_W));
     }
-    for (std::size_t k = 0; k < lay.cw.size(); ++k) {
-        const int cw_node = b.cw.attach_nodes[k], mw_node = b.mw.attach_nodes[k];
-        if (lay.cw[k].support >= 0) {
-            b.cw_support_nodes.push_back(cw_node);
-            b.mw_support_nodes.push_back(mw_node);
-            if (c.steady_arm.registration_mass > 0.0) fe.masses.push_back({cw_node, c.steady_arm.registration_mass});
-            if (c.messenger_support.mass > 0.0) fe.masses.push_back({mw_node, c.messenger_support.mass});
-            continue;
+    if (!mw_nodes_W.empty()) {
+        std::size_t at = 0;
+        for (const WireMesh& mw : b.mw)
+            for (int node : mw.nodes) {
+                RAILCOSIM_CHECK(at < mw_nodes_W.size(), "messenger mesh size");
+                fe.nodes[static_cast<std::size_t>(node)].p0_W = mw_nodes_W[at++];
+            }
+        RAILCOSIM_CHECK(at == mw_nodes_W.size(), "messenger mesh size");
+    }
+    for (std::size_t r = 0; r < lay.runs.size(); ++r) {
+        const WireRun& run = lay.runs[r];
+        for (std::size_t k = 0; k < run.cw.size(); ++k) {
+            const int cw_node = b.cw[r].attach_nodes[k], mw_node = b.mw[r].attach_nodes[k];
+            if (run.cw[k].support >= 0) {
+                const int grid = run.cw[k].support;
+                b.cw_support_nodes.push_back(cw_node);
+                b.mw_support_nodes.push_back(mw_node);
+                b.support_grid.push_back(grid);
+                b.support_run.push_back(static_cast<int>(r));
+                const bool run_end = grid == run.first_support || grid == run.last_support;
+                const bool line_end = grid == 0 || grid == lay.total_spans;
+                b.line_end.push_back(line_end);
+                b.anchor.push_back(run_end && !line_end);
+                if (c.steady_arm.registration_mass > 0.0) fe.masses.push_back({cw_node, c.steady_arm.registration_mass});
+                if (c.messenger_support.mass > 0.0) fe.masses.push_back({mw_node, c.messenger_support.mass});
+                continue;
+            }
+            const int di = run.cw[k].dropper;
+            fem::Bar bar;
+            bar.i = cw_node;  // bottom
+            bar.j = mw_node;  // top
+            const double len = (fe.nodes[static_cast<std::size_t>(mw_node)].p0_W - fe.nodes[static_cast<std::size_t>(cw_node)].p0_W).norm();
+            bar.k_axial_N_per_m = c.droppers.stiffness > 0.0 ? c.droppers.stiffness : c.droppers.axial_stiffness / len;
+            bar.tension_N = dropper_tension.empty() ? 0.0 : dropper_tension[static_cast<std::size_t>(di)];
+            bar.mass_kg = c.droppers.mass_per_length * len;
+            bar.tension_only = true;
+            bar.compression_stiffness_ratio = c.droppers.compression_stiffness_ratio;
+            bar.damping_group = kDroppers;
+            fe.bars.push_back(bar);
+            b.dropper_bars.push_back(static_cast<int>(fe.bars.size()) - 1);
+            if (c.contact_wire.claw_mass > 0.0) fe.masses.push_back({cw_node, c.contact_wire.claw_mass});
+            if (c.messenger_wire.claw_mass > 0.0) fe.masses.push_back({mw_node, c.messenger_wire.claw_mass});
         }
-        const int di = lay.cw[k].dropper;
-        fem::Bar bar;
-        bar.i = cw_node;  // bottom
-        bar.j = mw_node;  // top
-        const double len = (fe.nodes[static_cast<std::size_t>(mw_node)].p0_W - fe.nodes[static_cast<std::size_t>(cw_node)].p0_W).norm();
-        bar.k_axial_N_per_m = c.droppers.stiffness > 0.0 ? c.droppers.stiffness : c.droppers.axial_stiffness / len;
-        bar.tension_N = dropper_tension.empty() ? 0.0 : dropper_tension[static_cast<std::size_t>(di)];
-        bar.mass_kg = c.droppers.mass_per_length * len;
-        bar.tension_only = true;
-        bar.compression_stiffness_ratio = c.droppers.compression_stiffness_ratio;
-        bar.damping_group = kDroppers;
-        fe.bars.push_back(bar);
-        b.dropper_bars.push_back(static_cast<int>(fe.bars.size()) - 1);
-        if (c.contact_wire.claw_mass > 0.0) fe.masses.push_back({cw_node, c.contact_wire.claw_mass});
-        if (c.messenger_wire.claw_mass > 0.0) fe.masses.push_back({mw_node, c.messenger_wire.claw_mass});
     }
     return b;
 }
@@ -310,14 +382,17 @@ std::vector<SteadyArmInfo> add_supports(const CatenaryConfig& c, const Layout& l
     const std::size_t ns = b.cw_support_nodes.size();
     const bool absorbing = c.ends.termination == "absorbing";
     for (std::size_t k = 0; k < ns; ++k) {
-        const bool end = k == 0 || k + 1 == ns;
+        const bool end = b.line_end[k];
         const int cw = b.cw_support_nodes[k], mw = b.mw_support_nodes[k];
-        if (end && !absorbing) {  // pinned wire ends: the reaction stays in the pin
+        const auto grid = static_cast<std::size_t>(b.support_grid[k]);
+        // Pinned wire ends, and the anchors of the section ends inside overlaps (the wires are
+        // anchored to their mast there): the reaction stays in the pin.
+        if ((end && !absorbing) || b.anchor[k]) {
             fe.constraints.push_back(fem::Constraint::pinned(cw));
             fe.constraints.push_back(fem::Constraint::pinned(mw));
             continue;
         }
-        const geometry::TrackFrame frame = track.frame(lay.support_s[k]);
+        const geometry::TrackFrame frame = track.frame(lay.support_s[grid]);
         // The reaction along the track (at the wire ends: the whole wire tension, anchored by the
         // termination) is not the steady arm's; it stays in an along-track pin at the ends and is
         // kept as a constant force elsewhere (where it is ~0 on regular spans).
@@ -334,12 +409,14 @@ std::vector<SteadyArmInfo> add_supports(const CatenaryConfig& c, const Layout& l
                                              "wire; give the contact wire a stagger or a pre-sag", k));
         const Eigen::Vector3d e = need / T;
         const Eigen::Vector3d lateral_W = Eigen::Vector3d::UnitZ().cross(t).normalized();  // horizontal, left
-        const Eigen::Vector3d to_mast_W = lay.mast_left[k] ? lateral_W : Eigen::Vector3d(-lateral_W);
+        const Eigen::Vector3d to_mast_W = lay.mast_left[grid] ? lateral_W : Eigen::Vector3d(-lateral_W);
         SteadyArmInfo info;
-        info.s_m = lay.support_s[k];
-        info.stagger_m = lay.stagger_m[k];
-        info.radius_m = lay.radius_m[k];
-        info.mast_left = lay.mast_left[k];
+        const WireRun& run = lay.runs[static_cast<std::size_t>(b.support_run[k])];
+        info.s_m = lay.support_s[grid];
+        info.stagger_m = run.stagger_m[grid - static_cast<std::size_t>(run.first_support)];
+        info.radius_m = lay.radius_m[grid];
+        info.mast_left = lay.mast_left[grid];
+        info.section = b.support_run[k];
         info.lateral_force_N = need.dot(to_mast_W);  // thesis Fig. 16.21: + acting away from the pole on the arm
         info.vertical_force_N = need.z();
         info.angle_deg = std::atan2(std::abs(need.z()), std::hypot(need.dot(lateral_W), need.dot(t))) * 180.0 / M_PI;
@@ -492,18 +569,24 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         for (std::size_t i = 0; i < ndrop; ++i) tension[i] = T0[static_cast<Eigen::Index>(i)];
         // Mesh update of the messenger (step 2).
         double move = 0.0;
+        std::vector<int> mw_all;
+        for (const WireMesh& mw : b.mw) mw_all.insert(mw_all.end(), mw.nodes.begin(), mw.nodes.end());
         if (mw_nodes.empty()) {
-            for (int node : b.mw.nodes) mw_nodes.push_back(b.fe.nodes[static_cast<std::size_t>(node)].p0_W);
+            for (int node : mw_all) mw_nodes.push_back(b.fe.nodes[static_cast<std::size_t>(node)].p0_W);
         }
-        for (std::size_t k = 0; k < b.mw.nodes.size(); ++k) {
-            const Eigen::Vector3d du = fem::node_translation(sys, u, b.mw.nodes[k]);
-            move = std::max(move, du.norm());
+        // Converged when the messenger no longer moves vertically (its sag shape is what the mesh
+        // update is for). Along the wire it can keep creeping by ~10 µm per update where spans are
+        // inclined (overlaps): each beam keeps the wire tension T on its own chord, so nodes between
+        // chords of different slope see an along-wire imbalance T(1 − cos Δθ) that no update removes.
+        for (std::size_t k = 0; k < mw_all.size(); ++k) {
+            const Eigen::Vector3d du = fem::node_translation(sys, u, mw_all[k]);
+            move = std::max(move, std::abs(du.z()));
             mw_nodes[k] += du;
         }
         out.init.geometry_iterations = iter;
         if (move < 1e-5) break;
         if (iter >= 20)
-            throw NumericalError(fmt::format("catenary initialisation: the messenger still moves {:.3g} mm after {} "
+            throw NumericalError(fmt::format("catenary initialisation: the messenger still moves {:.3g} mm vertically after {} "
                                              "mesh updates", move * 1e3, iter));
     }
     // Support reactions on the last solved geometry.
@@ -543,8 +626,10 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         deviation(node, out.init.max_deviation_supports_m, out.init.max_position_error_m);
 
     out.fe = std::move(fin.fe);
-    out.contact_wire_chain = fin.cw.beams;
+    out.contact_wire_chain = fin.cw.front().beams;
+    for (const WireMesh& cw : fin.cw) out.section_contact_wires.push_back(cw.beams);
     out.cw_support_nodes = fin.cw_support_nodes;
+    for (int grid : fin.support_grid) out.cw_support_s.push_back(lay.support_s[static_cast<std::size_t>(grid)]);
     out.support_s = lay.support_s;
     out.dropper_bars = fin.dropper_bars;
     out.dropper_s = lay.dropper_s;

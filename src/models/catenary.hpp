@@ -64,13 +64,19 @@ struct SteadyArmInfo {
     double angle_deg = 0.0;        // angle of the arm with the horizontal plane
     bool pull_off = false;         // pull-off (true) or push-off
     bool end = false;              // at a wire end (absorbing termination)
+    int section = 0;               // index of the section (catenary.sections) the arm holds
 };
 
 struct CatenaryModel {
     fem::FeModel fe;                     // final model (after initialisation)
     std::vector<int> contact_wire_chain; // beam indices of the contact wire, in track order
-    std::vector<int> cw_support_nodes;   // contact-wire node at each support (steady arm), in order
-    std::vector<double> support_s;       // track position of each support, m
+    // Contact-wire node at each support of each section (section after section, in track order),
+    // and its track position: in overlaps two wires share a support position.
+    std::vector<int> cw_support_nodes;
+    std::vector<double> cw_support_s;
+    std::vector<double> support_s;       // track position of each support of the grid (masts), m
+    // Beam chains of the contact wire of each section (catenary.sections), in track order.
+    std::vector<std::vector<int>> section_contact_wires;
     std::vector<int> dropper_bars;       // bar indices of the droppers, in order
     std::vector<double> dropper_s;       // track position of each dropper, m
     std::vector<int> cw_dropper_nodes;

@@ -356,11 +356,11 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     std::vector<Eigen::Vector3d> support_normal;
     std::vector<double> support_static;
     for (std::size_t k = 0; k < cat.cw_support_nodes.size(); ++k) {
-        support_normal.push_back(track.frame(cat.support_s[k]).normal());
+        support_normal.push_back(track.frame(cat.cw_support_s[k]).normal());
         // Uplift is measured from the static position without pantographs (EN 50318: from the static
         // catenary), so a support near a pantograph's start is not measured from a lifted position.
         support_static.push_back(support_normal[k].dot(fem::node_translation(sys, d_unloaded, cat.cw_support_nodes[k])));
-        res.supports.push_back({cat.support_s[k], 0.0, 0.0});
+        res.supports.push_back({cat.cw_support_s[k], 0.0, 0.0});
     }
 
     // Newmark's trapezoidal rule by default; HHT-α on request (numerical dissipation, studies only).
