@@ -26,13 +26,35 @@ std::size_t find_interval(const std::vector<double>& s_db, double s) {
     return std::min(k, s_db.size() - 2);
 }
 
+// Elevation of a plain table: a C1 cubic Hermite with the shape-preserving (PCHIP) slopes, so a
+// survey profile does not overshoot between samples.
+CubicHermiteSpline elevation_from_table(const std::vector<TrackSample>& t) {
+    MonotoneCubicSpline pchip(column(t, &TrackSample::s_m), column(t, &TrackSample::z_m));
+    return CubicHermiteSpline(pchip.knots(), pchip.values(), pchip.slopes());
+}
+
+CubicHermiteSpline elevation_with_grades(const std::vector<TrackSample>& t, std::vector<double> grade_dzds) {
+    if (grade_dzds.size() != t.size())
+        throw std::invalid_argument(fmt::format("CurvedTrack: {} grades for {} samples", grade_dzds.size(), t.size()));
+    return CubicHermiteSpline(column(t, &TrackSample::s_m), column(t, &TrackSample::z_m), std::move(grade_dzds));
+}
+
 }  // namespace
 
 CurvedTrack::CurvedTrack(std::vector<TrackSample> table, double ode_step_m, double heading0_rad,
                          Eigen::Vector3d origin_W)
+    : CurvedTrack(table, elevation_from_table(table), ode_step_m, heading0_rad, std::move(origin_W)) {}
+
+CurvedTrack::CurvedTrack(std::vector<TrackSample> table, std::vector<double> grade_dzds, double ode_step_m,
+                         double heading0_rad, Eigen::Vector3d origin_W)
+    : CurvedTrack(table, elevation_with_grades(table, std::move(grade_dzds)), ode_step_m, heading0_rad,
+                  std::move(origin_W)) {}
+
+CurvedTrack::CurvedTrack(const std::vector<TrackSample>& table, CubicHermiteSpline z, double ode_step_m,
+                         double heading0_rad, Eigen::Vector3d origin_W)
     : kappa_(column(table, &TrackSample::s_m), column(table, &TrackSample::curvature_1pm)),
       cant_(column(table, &TrackSample::s_m), column(table, &TrackSample::cant_rad)),
-      z_(column(table, &TrackSample::s_m), column(table, &TrackSample::z_m)),
+      z_(std::move(z)),
       heading0_(heading0_rad) {
     if (!(ode_step_m > 0.0) || !std::isfinite(ode_step_m))
         throw std::invalid_argument(fmt::format("CurvedTrack: ode step must be > 0, got {}", ode_step_m));
@@ -170,13 +192,19 @@ CurvedTrack CurvedTrack::from_segments(const std::vector<Segment>& segments, dou
         throw std::invalid_argument("CurvedTrack::from_segments: sample step must be > 0");
     const double eps = 1e-3 * sample_step_m;
     std::vector<TrackSample> table;
+    std::vector<double> grades;  // dz/ds at every sample
     double s = s0_m, kappa_prev = 0.0, cant_prev = 0.0, z = origin_W.z();
+    double grade_prev = segments.front().grade;  // the first segment needs no grade ramp
     for (std::size_t i = 0; i < segments.size(); ++i) {
         const Segment& g = segments[i];
         const double L = g.length_m;
         if (!(L > 4.0 * eps) || !std::isfinite(L))
             throw std::invalid_argument(fmt::format(
                 "CurvedTrack::from_segments: segment {} length {} m must exceed {} m", i, L, 4.0 * eps));
+        const double g0 = g.grade, g1 = g.grade_end.value_or(g.grade);
+        if (!std::isfinite(g0) || !std::isfinite(g1) || !(std::abs(g0) < 1.0) || !(std::abs(g1) < 1.0))
+            throw std::invalid_argument(fmt::format(
+                "CurvedTrack::from_segments: segment {} grade {} .. {} must be finite with |dz/ds| < 1", i, g0, g1));
         double k0 = 0.0, k1 = 0.0;
         switch (g.kind) {
             case Segment::Kind::Straight: k0 = k1 = 0.0; break;
@@ -184,8 +212,17 @@ CurvedTrack CurvedTrack::from_segments(const std::vector<Segment>& segments, dou
             case Segment::Kind::Clothoid: k0 = kappa_prev; k1 = g.curvature_1pm; break;
         }
         const double c0 = cant_prev, c1 = g.cant_end_rad;
+        // Grade over the segment: G(u) = g0 + (g1 − g0)·u/L for u ≥ eps, and on [0, eps] the linear
+        // ramp from the previous segment's end grade to G(eps). z integrates it exactly (the grade
+        // is linear on each piece, so the trapezoid rule is exact).
+        auto grade_at = [&](double u) { return g0 + (g1 - g0) * u / L; };
+        const double z_eps = z + 0.5 * eps * (grade_prev + grade_at(eps));
+        auto elevation_at = [&](double u) {
+            if (u <= eps) return z + u * grade_prev + 0.5 * u * u * (grade_at(eps) - grade_prev) / eps;
+            return z_eps + g0 * (u - eps) + 0.5 * (g1 - g0) * (u * u - eps * eps) / L;
+        };
         auto sample = [&](double u) {
-            return TrackSample{s + u, k0 + (k1 - k0) * u / L, c0 + (c1 - c0) * u / L, z + g.grade * u};
+            return TrackSample{s + u, k0 + (k1 - k0) * u / L, c0 + (c1 - c0) * u / L, elevation_at(u)};
         };
         std::vector<double> offsets;
         if (table.empty()) offsets.push_back(0.0);
@@ -195,13 +232,17 @@ CurvedTrack CurvedTrack::from_segments(const std::vector<Segment>& segments, dou
         for (int j = 1; j < n; ++j) offsets.push_back(L * j / n);
         offsets.push_back(L - eps);
         offsets.push_back(L);
-        for (double u : offsets) table.push_back(sample(u));
+        for (double u : offsets) {
+            table.push_back(sample(u));
+            grades.push_back(u == 0.0 ? grade_prev : grade_at(u));
+        }
         s += L;
-        z += g.grade * L;
+        z = elevation_at(L);
         kappa_prev = k1;
         cant_prev = c1;
+        grade_prev = g1;
     }
-    return CurvedTrack(std::move(table), ode_step_m, heading0_rad, std::move(origin_W));
+    return CurvedTrack(std::move(table), std::move(grades), ode_step_m, heading0_rad, std::move(origin_W));
 }
 
 std::string CurvedTrack::describe() const {

@@ -9,6 +9,27 @@ namespace railcosim::geometry {
 
 namespace {
 
+void check_knots(const std::vector<double>& x, const std::vector<double>& y, const char* who) {
+    const std::size_t n = x.size();
+    if (n != y.size())
+        throw std::invalid_argument(std::string(who) + ": x and y differ in size (" + std::to_string(n) + " vs " +
+                                    std::to_string(y.size()) + ")");
+    if (n < 2) throw std::invalid_argument(std::string(who) + ": needs at least 2 points");
+    for (std::size_t i = 0; i < n; ++i) {
+        if (!std::isfinite(x[i]) || !std::isfinite(y[i]))
+            throw std::invalid_argument(std::string(who) + ": non-finite data at index " + std::to_string(i));
+        if (i > 0 && !(x[i] > x[i - 1]))
+            throw std::invalid_argument(std::string(who) + ": x not strictly increasing at index " +
+                                        std::to_string(i));
+    }
+}
+
+std::size_t find_interval(const std::vector<double>& x, double v) {
+    auto it = std::upper_bound(x.begin(), x.end(), v);
+    std::size_t k = (it == x.begin()) ? 0 : static_cast<std::size_t>(it - x.begin()) - 1;
+    return std::min(k, x.size() - 2);
+}
+
 // One-sided three-point end slope, made shape preserving (Moler, "Numerical Computing with
 // MATLAB", pchip end conditions).
 double end_slope(double h0, double h1, double del0, double del1) {
@@ -95,6 +116,52 @@ double MonotoneCubicSpline::second_derivative(double x) const {
     const std::size_t k = interval(x);
     const double h = x_[k + 1] - x_[k], t = (x - x_[k]) / h;
     return ((12 * t - 6) * (y_[k] - y_[k + 1])) / (h * h) + ((6 * t - 4) * d_[k] + (6 * t - 2) * d_[k + 1]) / h;
+}
+
+
+CubicHermiteSpline::CubicHermiteSpline(std::vector<double> x, std::vector<double> y, std::vector<double> dydx)
+    : x_(std::move(x)), y_(std::move(y)), d_(std::move(dydx)) {
+    check_knots(x_, y_, "CubicHermiteSpline");
+    if (d_.size() != x_.size())
+        throw std::invalid_argument("CubicHermiteSpline: " + std::to_string(d_.size()) + " slopes for " +
+                                    std::to_string(x_.size()) + " knots");
+    for (std::size_t i = 0; i < d_.size(); ++i)
+        if (!std::isfinite(d_[i]))
+            throw std::invalid_argument("CubicHermiteSpline: non-finite slope at index " + std::to_string(i));
+}
+
+std::size_t CubicHermiteSpline::interval(double x) const { return find_interval(x_, x); }
+
+double CubicHermiteSpline::value(double x) const {
+    if (x <= x_.front()) return y_.front() + d_.front() * (x - x_.front());
+    if (x >= x_.back()) return y_.back() + d_.back() * (x - x_.back());
+    const std::size_t k = interval(x);
+    const double h = x_[k + 1] - x_[k], dx = x - x_[k];
+    const double del = (y_[k + 1] - y_[k]) / h;
+    const double c2 = (3.0 * del - 2.0 * d_[k] - d_[k + 1]) / h;
+    const double c3 = (d_[k] + d_[k + 1] - 2.0 * del) / (h * h);
+    return y_[k] + dx * (d_[k] + dx * (c2 + dx * c3));
+}
+
+double CubicHermiteSpline::derivative(double x) const {
+    if (x <= x_.front()) return d_.front();
+    if (x >= x_.back()) return d_.back();
+    const std::size_t k = interval(x);
+    const double h = x_[k + 1] - x_[k], dx = x - x_[k];
+    const double del = (y_[k + 1] - y_[k]) / h;
+    const double c2 = (3.0 * del - 2.0 * d_[k] - d_[k + 1]) / h;
+    const double c3 = (d_[k] + d_[k + 1] - 2.0 * del) / (h * h);
+    return d_[k] + dx * (2.0 * c2 + 3.0 * dx * c3);
+}
+
+double CubicHermiteSpline::second_derivative(double x) const {
+    if (x < x_.front() || x > x_.back()) return 0.0;
+    const std::size_t k = interval(x);
+    const double h = x_[k + 1] - x_[k], dx = x - x_[k];
+    const double del = (y_[k + 1] - y_[k]) / h;
+    const double c2 = (3.0 * del - 2.0 * d_[k] - d_[k + 1]) / h;
+    const double c3 = (d_[k] + d_[k + 1] - 2.0 * del) / (h * h);
+    return 2.0 * c2 + 6.0 * dx * c3;
 }
 
 }  // namespace railcosim::geometry
