@@ -10,6 +10,8 @@
 //   cant_rad       cant angle φ [rad], right-handed about ξ (> 0: left rail higher)      one of
 //   cross_level_m  cross level h [m], > 0 when the left rail is higher; φ = asin(h/g)   these two
 //   elevation_m    elevation of the centreline z [m]                                     optional (0)
+// The elevation enters CurvedTrack only through its differences (dz/ds): the centreline starts at
+// CurvedTrack's origin_W, so pass origin_W.z() = table.front().z_m for absolute levels.
 // Every cell is a finite decimal number (locale-independent; a leading '+' is allowed). Cells are
 // trimmed of blanks and a trailing '\r' is dropped (CRLF files read the same).
 #pragma once

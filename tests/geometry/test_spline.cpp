@@ -69,3 +69,23 @@ TEST(MonotoneCubicSpline, RejectsBadInput) {
     EXPECT_THROW(MonotoneCubicSpline({0.0, 1.0}, {1.0, std::numeric_limits<double>::quiet_NaN()}),
                  std::invalid_argument);
 }
+
+TEST(CubicHermiteSpline, ReproducesAParabolaWithItsSlopesIncludingTheVertex) {
+    using railcosim::geometry::CubicHermiteSpline;
+    // y = 1 + 0.2 x − 0.05 x²: vertex at x = 2, inside the interval [0, 3] (no clamping to [y0, y1]).
+    auto y = [](double x) { return 1.0 + 0.2 * x - 0.05 * x * x; };
+    auto dy = [](double x) { return 0.2 - 0.1 * x; };
+    const std::vector<double> x{0.0, 3.0, 3.5, 7.0};
+    std::vector<double> v, d;
+    for (double xi : x) v.push_back(y(xi)), d.push_back(dy(xi));
+    const CubicHermiteSpline sp(x, v, d);
+    for (double s = 0.0; s <= 7.0; s += 0.01) {
+        EXPECT_NEAR(sp.value(s), y(s), 1e-14) << s;
+        EXPECT_NEAR(sp.derivative(s), dy(s), 1e-14) << s;
+        EXPECT_NEAR(sp.second_derivative(s), -0.1, 1e-13) << s;
+    }
+    EXPECT_GT(sp.value(2.0), std::max(v[0], v[1]));  // the vertex is above both knot values
+    EXPECT_THROW(CubicHermiteSpline({0.0, 1.0}, {0.0, 1.0}, {0.0}), std::invalid_argument);
+    EXPECT_THROW(CubicHermiteSpline({0.0, 1.0}, {0.0, 1.0}, {0.0, std::numeric_limits<double>::infinity()}),
+                 std::invalid_argument);
+}
