@@ -148,3 +148,20 @@ TEST_F(TrackTableCsv, EveryBadFileNamesFileLineAndColumn) {
     }
     EXPECT_THROW(read_track_table_csv(write("g.csv", ok_header + "0,0,0,0\n1,0,0,0\n"), 0.0), std::invalid_argument);
 }
+
+// The example of docs/geometry.md §2, parsed from memory.
+TEST(TrackTableCsvText, DocumentationExample) {
+    const auto t = railcosim::geometry::parse_track_table_csv(
+        "# s_m: arc length; radius_m: + left, 0 or empty = straight; cross_level_m over gauge_m\n"
+        "s_m,radius_m,cross_level_m,elevation_m\n"
+        "0,,0,102.5\n"
+        "200,4000,0.09,102.5\n"
+        "3200,4000,0.09,110.0\n"
+        "3400,0,0,110.5\n",
+        "doc.csv", 1.5);
+    ASSERT_EQ(t.size(), 4u);
+    EXPECT_DOUBLE_EQ(t[1].curvature_1pm, 1.0 / 4000.0);
+    EXPECT_DOUBLE_EQ(t[2].cant_rad, std::asin(0.06));
+    EXPECT_EQ(t[3].z_m, 110.5);
+    EXPECT_THROW(railcosim::geometry::parse_track_table_csv("s_m,radius_m,cant_rad\n0,0,0\n", "x.csv", 1.5), InputError);
+}
