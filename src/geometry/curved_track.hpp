@@ -68,7 +68,7 @@ struct Segment {
     // vertical curve of radius L/(grade_end − grade) (crest if negative). Any kind of segment may
     // carry one (vertical and horizontal alignment are independent). Note that the parabola is in s,
     // not in the horizontal distance; the two differ by O(grade²), ~1e-5 relative at 5 ‰ grades.
-    std::optional<double> grade_end;
+    std::optional<double> grade_end = std::nullopt;  // initialised: {kind, L, κ, φ, g} stays warning-free
 };
 
 inline double cant_from_cross_level(double cross_level_m, double gauge_m) {

@@ -23,11 +23,11 @@ double orthonormality_error(const Eigen::Matrix3d& R) {
 
 CurvedTrack mixed_line() {
     // straight – clothoid with cant ramp – arc with cant – clothoid out – straight, on grades.
-    return CurvedTrack::from_segments({{Kind::Straight, 100.0, 0.0, 0.0, 0.0, {}},
-                                       {Kind::Clothoid, 150.0, 1.0 / 600.0, -0.1, 0.01, {}},
-                                       {Kind::Arc, 300.0, 1.0 / 600.0, -0.1, 0.01, {}},
-                                       {Kind::Clothoid, 150.0, 0.0, 0.0, -0.005, {}},
-                                       {Kind::Straight, 100.0, 0.0, 0.0, 0.0, {}}},
+    return CurvedTrack::from_segments({{Kind::Straight, 100.0, 0.0, 0.0, 0.0},
+                                       {Kind::Clothoid, 150.0, 1.0 / 600.0, -0.1, 0.01},
+                                       {Kind::Arc, 300.0, 1.0 / 600.0, -0.1, 0.01},
+                                       {Kind::Clothoid, 150.0, 0.0, 0.0, -0.005},
+                                       {Kind::Straight, 100.0, 0.0, 0.0, 0.0}},
                                       1.0, 0.5, 0.4, Eigen::Vector3d(10.0, -5.0, 2.0));
 }
 
@@ -35,7 +35,7 @@ CurvedTrack mixed_line() {
 
 TEST(CurvedTrack, CircularCurveRadius) {
     const double R = 1000.0;
-    const CurvedTrack track = CurvedTrack::from_segments({{Kind::Arc, 500.0, 1.0 / R, 0.0, 0.0, {}}}, 1.0);
+    const CurvedTrack track = CurvedTrack::from_segments({{Kind::Arc, 500.0, 1.0 / R, 0.0, 0.0}}, 1.0);
     const Eigen::Vector3d centre(0.0, R, 0.0);  // left turn from the origin heading along +x
     double worst = 0.0;
     for (double s = 0.0; s <= 500.0; s += 0.73) {
@@ -84,7 +84,7 @@ TEST(CurvedTrack, HelixFromConstantCurvatureAndGrade) {
 TEST(CurvedTrack, ClothoidTurningRateIsLinear) {
     const double L1 = 100.0, Lc = 200.0, R = 500.0;
     const CurvedTrack track = CurvedTrack::from_segments(
-        {{Kind::Straight, L1, 0.0, 0.0, 0.0, {}}, {Kind::Clothoid, Lc, 1.0 / R, 0.0, 0.0, {}}, {Kind::Arc, 200.0, 1.0 / R, 0.0, 0.0, {}}},
+        {{Kind::Straight, L1, 0.0, 0.0, 0.0}, {Kind::Clothoid, Lc, 1.0 / R, 0.0, 0.0}, {Kind::Arc, 200.0, 1.0 / R, 0.0, 0.0}},
         2.0);
     const double h = 1e-3;
     for (double s = L1 + 0.5; s < L1 + Lc - 0.5; s += 3.1) {
@@ -115,11 +115,11 @@ TEST(CurvedTrack, FramesOrthonormalAndContinuousAcrossJoins) {
         EXPECT_LT((a.R_WT - b.R_WT).cwiseAbs().maxCoeff(), 1e-7) << sj;
     }
     // Level line: curvature (clothoids) and cant (ramps) continuous; ±1e-6 m gives < 1e-6.
-    const CurvedTrack level = CurvedTrack::from_segments({{Kind::Straight, 100.0, 0.0, 0.0, 0.0, {}},
-                                                          {Kind::Clothoid, 150.0, 1.0 / 600.0, -0.1, 0.0, {}},
-                                                          {Kind::Arc, 300.0, 1.0 / 600.0, -0.1, 0.0, {}},
-                                                          {Kind::Clothoid, 150.0, 0.0, 0.0, 0.0, {}},
-                                                          {Kind::Straight, 100.0, 0.0, 0.0, 0.0, {}}});
+    const CurvedTrack level = CurvedTrack::from_segments({{Kind::Straight, 100.0, 0.0, 0.0, 0.0},
+                                                          {Kind::Clothoid, 150.0, 1.0 / 600.0, -0.1, 0.0},
+                                                          {Kind::Arc, 300.0, 1.0 / 600.0, -0.1, 0.0},
+                                                          {Kind::Clothoid, 150.0, 0.0, 0.0, 0.0},
+                                                          {Kind::Straight, 100.0, 0.0, 0.0, 0.0}});
     for (double sj : {100.0, 250.0, 550.0, 700.0}) {
         const double e = 1e-6;
         const TrackFrame a = level.frame(sj - e), b = level.frame(sj + e);
@@ -153,7 +153,7 @@ TEST(CurvedTrack, CantTiltsNormalByCantAngle) {
     const double phi = railcosim::geometry::cant_from_cross_level(0.15, 1.5);
     EXPECT_NEAR(phi, std::asin(0.1), 1e-15);
     const CurvedTrack track =
-        CurvedTrack::from_segments({{Kind::Straight, 50.0, 0.0, phi, 0.0, {}}, {Kind::Arc, 300.0, 1.0 / 800.0, phi, 0.0, {}}});
+        CurvedTrack::from_segments({{Kind::Straight, 50.0, 0.0, phi, 0.0}, {Kind::Arc, 300.0, 1.0 / 800.0, phi, 0.0}});
     for (double s : {50.0, 60.0, 123.4, 349.0}) {
         const TrackFrame f = track.frame(s);
         EXPECT_NEAR(std::acos(std::clamp(f.normal().z(), -1.0, 1.0)), phi, 1e-9) << s;
@@ -174,7 +174,7 @@ TEST(CurvedTrack, ArcLengthOfRoundTrips) {
         EXPECT_NEAR(track.arc_length_of(f.p_W - f.lateral() + 0.5 * f.normal(), s0), s0, 1e-9) << s0;
     }
     const double R = 1000.0;
-    const CurvedTrack arc = CurvedTrack::from_segments({{Kind::Arc, 500.0, 1.0 / R, 0.0, 0.0, {}}});
+    const CurvedTrack arc = CurvedTrack::from_segments({{Kind::Arc, 500.0, 1.0 / R, 0.0, 0.0}});
     for (double s0 = 1.0; s0 < 500.0; s0 += 49.5) {
         const TrackFrame f = arc.frame(s0);
         EXPECT_NEAR(arc.arc_length_of(f.p_W + f.lateral(), 0.5 * s0), s0, 1e-9) << s0;
