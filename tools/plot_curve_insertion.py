@@ -19,6 +19,7 @@ run's summary.json (case_file, relative to the repository root); --binary select
 binary (default build/bin/railcosim). Needs numpy, matplotlib and h5py.
 """
 import argparse
+import io
 import json
 import math
 import os
@@ -32,6 +33,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+from PIL import Image  # noqa: E402  (Pillow, a dependency of matplotlib)
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 DPI = 110
@@ -46,6 +48,7 @@ LABELS = {
 }
 # The 22 modelled spans of 55 m (the entry and exit spans lie outside).
 TRACK_SPAN = (0.0, 1210.0)
+FORCE_YLIM = (-150.0, 700.0)
 COLOURS = ["tab:blue", "tab:green", "tab:red", "tab:purple"]
 
 
@@ -102,6 +105,15 @@ def load_case(run_dir, check_file, binary):
             "arms": arms, "arm_summary": arm_summary, "data": data}
 
 
+def save(fig, out):
+    """PNG at DPI, reduced to a 256-colour palette (line plots lose nothing visible; files stay small)."""
+    buf = io.BytesIO()
+    fig.savefig(buf, dpi=DPI, format="png")
+    plt.close(fig)
+    buf.seek(0)
+    Image.open(buf).convert("RGB").quantize(colors=256, method=Image.Quantize.MEDIANCUT).save(out, optimize=True)
+
+
 def mark_supports(ax, arms, lo, hi):
     for a in arms:
         if lo <= a["s"] <= hi:
@@ -119,6 +131,14 @@ def fig_force(cases, out, window, span):
         ax.plot(d["position"], d["force_filtered"], color=col, lw=1.0, label="filtered 0–20 Hz")
         ax.axhline(0.0, color="k", lw=0.6)
         ax.axhline(350.0, color="k", lw=0.6, ls="--")
+        # Raw peaks above the axis (the stiff spots of the 4000 m case): marked with their value.
+        raw = d["force_raw"]
+        for s0 in [a["s"] for a in c["arms"] if lo <= a["s"] <= hi]:
+            m = np.abs(d["position"] - s0) <= 27.5
+            i = np.flatnonzero(m)[np.argmax(raw[m])]
+            if raw[i] > FORCE_YLIM[1]:
+                ax.annotate(f"raw {raw[i]:.0f} N", (d["position"][i], FORCE_YLIM[1]), xytext=(3, -9),
+                            textcoords="offset points", fontsize=7, color=col, ha="left")
         p = c["p"]
         ax.set_title(f"{c['label']}:  Fm {p['mean_N']:.2f} N, σ {p['std_N']:.2f} N, max {p['max_N']:.2f} N, "
                      f"min {p['min_N']:.2f} N, loss {p['loss_of_contact_percent']:.3f} %", fontsize=8.5, loc="left")
@@ -126,11 +146,11 @@ def fig_force(cases, out, window, span):
         ax.grid(alpha=0.3, lw=0.4)
     axes[0].legend(loc="upper right", fontsize=7.5, ncol=2)
     axes[-1].set_xlim(lo, hi)
+    axes[-1].set_ylim(*FORCE_YLIM)
     axes[-1].set_xlabel("pantograph position along the track (m); dotted: supports, shaded: window 660–770 m, "
                         "dashed: 350 N")
     fig.tight_layout()
-    fig.savefig(out, dpi=DPI)
-    plt.close(fig)
+    save(fig, out)
 
 
 def fig_arms(cases, out, window, run_span, track_span):
@@ -164,8 +184,7 @@ def fig_arms(cases, out, window, run_span, track_span):
     a3.set_xlabel("support position along the track (m); light: run 440–880 m, dark: window 660–770 m")
     a3.set_xlim(track_span[0] - 15, track_span[1] + 15)
     fig.tight_layout()
-    fig.savefig(out, dpi=DPI)
-    plt.close(fig)
+    save(fig, out)
 
 
 def fig_lateral(cases, out, window, span):
@@ -187,8 +206,7 @@ def fig_lateral(cases, out, window, span):
     axes[-1].set_xlim(lo, hi)
     axes[-1].set_xlabel("pantograph position along the track (m); the curve turns left (+), so − is the outside")
     fig.tight_layout()
-    fig.savefig(out, dpi=DPI)
-    plt.close(fig)
+    save(fig, out)
 
 
 def fig_uplift(cases, out, window, span):
@@ -207,8 +225,7 @@ def fig_uplift(cases, out, window, span):
     ax.grid(alpha=0.3, lw=0.4)
     ax.legend(fontsize=7.5, ncol=2)
     fig.tight_layout()
-    fig.savefig(out, dpi=DPI)
-    plt.close(fig)
+    save(fig, out)
 
 
 def criteria(p):
@@ -249,6 +266,22 @@ def print_tables(cases, window):
             f"{t['lateral']}, {t['vertical']}, {t['angle']}, {c715['arm']}"]) + " |")
 
 
+def print_support_table(cases, lo, hi):
+    print(f"\n### Steady arms from {lo:g} m to {hi:g} m: lateral force (N), vertical force (N), angle (deg), "
+          "P = pull-off / p = push-off\n")
+    hdr = ["s (m)", "R (m), R 4000 case"] + [c["label"] for c in cases]
+    print("| " + " | ".join(hdr) + " |")
+    print("|" + "---|" * len(hdr))
+    ref = [a for a in cases[-1]["arms"] if lo <= a["s"] <= hi]
+    for i, a0 in enumerate(ref):
+        cells = [f"{a0['s']:.0f}", "∞" if math.isinf(a0["radius"]) else f"{a0['radius']:.0f}"]
+        for c in cases:
+            a = next(x for x in c["arms"] if abs(x["s"] - a0["s"]) < 1e-6)
+            t = a["text"]
+            cells.append(f"{t['lateral']}, {t['vertical']}, {t['angle']}° {'P' if a['arm'] == 'pull-off' else 'p'}")
+        print("| " + " | ".join(cells) + " |")
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
     ap.add_argument("runs", nargs="+", help="run output directories (summary.json, results.h5)")
@@ -274,6 +307,7 @@ def main():
     fig_lateral(cases, outs["lateral"], window, span)
     fig_uplift(cases, outs["uplift"], window, span)
     print_tables(cases, window)
+    print_support_table(cases, 220.0, span[1])
     for o in outs.values():
         print(f"\nwrote {os.path.relpath(o, ROOT)} ({os.path.getsize(o) / 1024:.0f} kB)", file=sys.stderr)
 

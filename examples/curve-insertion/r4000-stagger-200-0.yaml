@@ -25,19 +25,16 @@ catenary:
   span_length: "55 m"                  # [V] Table 14.1, 16.4
   contact_wire_height: "5.3 m"         # [V] Table 16.4 (Table 14.1: 5.08 m; only relative geometry matters)
   encumbrance: "1.2 m"                 # [V] Table 16.4
-  # Stagger from layout rules in the form of thesis Table 16.1: each row applies from its radius up
-  # to the next larger row; b1 at the even supports (counted from the first entry-span support),
-  # + towards the outside of the curve (on straight track, of the curve ahead).
+  # Stagger from layout rules in the form of thesis Table 16.1: a row is the design for curves as
+  # tight as its radius and covers the radii above the next smaller row up to its own; b1 at the
+  # even supports (counted from the first entry-span support), + towards the outside of the curve
+  # (on straight track, of the curve ahead).
   # [V] §16.6.2: ±200 mm on straight track, (+200, 0) mm "on the curved portion" of the 4000 m
-  # curve, which puts 0 mm where the other cases have their inner offset (715 m).
-  # [A] the (+200, 0) row applies from 4000 m up to 5000 m, i.e. in the curve and at its first
-  # support: applied through the whole transition, it puts 0 mm at nearly straight supports
-  # (R = 6667 m at 385 m), whose steady arms then get ~22 N of lateral force and stand at 68°,
-  # the stiff spot of §16.6.2 (`railcosim check --supports` lists every arm).
+  # curve: the 4000 m row covers R = 4000 m, the ∞ row every larger radius, so the transition
+  # keeps ±200 mm and the 0 mm offsets are where the other cases have their inner offset (715 m).
   layout:
     rules:
       - { radius: inf, max_span: "55 m", b1: "200 mm", b2: "-200 mm" }
-      - { radius: "5000 m", max_span: "55 m", b1: "200 mm", b2: "-200 mm" }
       - { radius: "4000 m", max_span: "55 m", b1: "200 mm", b2: "0 mm" }
     masts: outside                     # [A] masts on the outside of the curve: its steady arms are pull-off
   contact_wire:

@@ -8,6 +8,7 @@
 
 #include "core/error.hpp"
 #include "geometry/curved_track.hpp"
+#include "geometry/track_table.hpp"
 #include "core/interrupt.hpp"
 #include "core/progress.hpp"
 #include "app/report.hpp"
@@ -38,6 +39,7 @@ std::unique_ptr<geometry::TrackGeometry> make_track(const Case& c) {
             // The outer rail is raised: for a left curve the right rail, a negative rotation about ξ.
             seg.cant_end_rad = -turn * geometry::cant_from_cross_level(g.cross_level, t.gauge);
             seg.grade = g.grade;
+            seg.grade_end = g.grade_end;
             segments.push_back(seg);
         }
         try {
@@ -45,6 +47,18 @@ std::unique_ptr<geometry::TrackGeometry> make_track(const Case& c) {
                 geometry::CurvedTrack::from_segments(segments, 1.0, 0.5, t.heading_rad));
         } catch (const std::invalid_argument& e) {
             throw InputError(t.source.file, t.source.line, t.source.key + ".segments", e.what());
+        }
+    }
+    if (t.type == "table") {
+        // The table's arc length is the track's: s = 0 is the first support of the first modelled span.
+        // read_track_table_csv reports bad rows with the table's file, line and column.
+        std::vector<geometry::TrackSample> table = geometry::read_track_table_csv(t.table_path, t.gauge);
+        const double z0 = table.front().z_m;  // absolute levels: the line starts at the table's first elevation
+        try {
+            return std::make_unique<geometry::CurvedTrack>(std::move(table), 0.5, t.heading_rad,
+                                                           Eigen::Vector3d(0.0, 0.0, z0));
+        } catch (const std::invalid_argument& e) {
+            throw InputError(t.table_path, 0, t.source.key + ".table", e.what());
         }
     }
     throw InputError(t.source.file, t.source.line, t.source.key + ".type", "unknown track type " + t.type);

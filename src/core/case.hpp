@@ -123,8 +123,9 @@ struct MeshConfig {
 
 // One row of the catenary layout rules against curve radius (thesis §16.3.1, Table 16.1).
 struct LayoutRuleConfig {
-    double radius = 0.0;     // m; 0 = infinite (straight track). The row applies to track radii from
-                             // this one up to the next larger row's radius.
+    double radius = 0.0;     // m; 0 = infinite (straight track). The row is the design for curves as
+                             // tight as this radius: it covers the radii above the next smaller row's,
+                             // up to and including its own. A radius tighter than every row is an error.
     double max_span = 0.0;   // m, l_max
     double b1 = 0.0, b2 = 0.0;  // m, stagger at alternate supports (b1 at the even ones, counted from
                                 // the first support of the model), + towards the OUTSIDE of the curve;

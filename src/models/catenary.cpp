@@ -106,19 +106,27 @@ constexpr double kStraightRadius = std::numeric_limits<double>::infinity();
 
 double radius_of(double curvature) { return curvature == 0.0 ? kStraightRadius : 1.0 / std::abs(curvature); }
 
-// The layout rule for a track radius R: the row with the largest radius not above R (Table 16.1
-// rows are lower bounds of their radius band; a straight row, radius ∞, covers only straight track).
+// The layout rule for a track radius R: the row with the smallest radius not below R. A row of
+// Table 16.1 is the design for curves as tight as its radius, and covers the radii from the next
+// smaller row (exclusive) up to its own; the straight row (radius ∞) covers everything above the
+// largest finite row. So a (b1, b2) designed for 4000 m is not used at 6000 m, where the smaller
+// curvature would leave the reduced inner stagger with little lateral force on its steady arm.
 const LayoutRuleConfig& rule_for(const LayoutConfig& lay, double R, double s) {
     const LayoutRuleConfig* best = nullptr;
+    auto row_radius = [](const LayoutRuleConfig& r) { return r.radius == 0.0 ? kStraightRadius : r.radius; };
     for (const LayoutRuleConfig& r : lay.rules) {
-        const double rr = r.radius == 0.0 ? kStraightRadius : r.radius;
-        if (rr <= R && (!best || rr > (best->radius == 0.0 ? kStraightRadius : best->radius))) best = &r;
+        // 1e-9 relative: an arc of exactly the row's radius comes back from 1/κ with round-off.
+        if (row_radius(r) >= R * (1.0 - 1e-9) && (!best || row_radius(r) < row_radius(*best))) best = &r;
     }
-    if (!best)
+    double tightest = kStraightRadius;  // a radius below every row's is not covered: shorter spans, a new row
+    for (const LayoutRuleConfig& r : lay.rules) tightest = std::min(tightest, row_radius(r));
+    if (!best || R < tightest * (1.0 - 1e-9))
         throw InputError(lay.source.file, lay.source.line, lay.source.key + ".rules",
-                         fmt::format("no layout rule covers the track radius {:.0f} m at s = {:.1f} m: add a row with a "
-                                     "radius of at most {:.0f} m (tighter curves need their own span length and "
-                                     "stagger)", R, s, R));
+                         std::isinf(R) ? fmt::format("no layout rule covers straight track (at s = {:.1f} m): add a row "
+                                                     "with radius: inf", s)
+                                       : fmt::format("no layout rule covers the track radius {:.0f} m at s = {:.1f} m: "
+                                                     "add a row with a radius of at most {:.0f} m (each row covers the "
+                                                     "radii above the next smaller row up to its own)", R, s, R));
     return *best;
 }
 

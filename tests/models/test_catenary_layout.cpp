@@ -76,7 +76,8 @@ TEST(CatenaryLayout, SpansAndStaggersFollowTheRulesForEachRadiusBand) {
         return k == 0.0 ? kInf : 1.0 / std::abs(k);
     };
     auto rule = [&](double R) -> const LayoutRuleConfig& {
-        return R == kInf ? c.layout.rules[0] : R >= 3000.0 ? c.layout.rules[1] : c.layout.rules[2];
+        // Each row covers the radii above the next smaller row, up to its own.
+        return R > 3000.0 * (1 + 1e-9) ? c.layout.rules[0] : R > 1000.0 * (1 + 1e-9) ? c.layout.rules[1] : c.layout.rules[2];
     };
     int shortened = 0;
     for (std::size_t k = 0; k + 1 < m.support_s.size(); ++k) {
@@ -184,7 +185,7 @@ TEST(CatenaryLayout, LoadedContactWireIsAtItsDesignPositionInCurves) {
 // A radius tighter than every rule is a clear input error, naming the layout key.
 TEST(CatenaryLayout, RadiusWithoutARuleIsAnInputError) {
     CatenaryConfig c = curve_case().catenary;
-    c.layout.rules = {{0.0, 55.0, 0.2, -0.2}, {3000.0, 55.0, 0.2, 0.0}};
+    c.layout.rules = {{0.0, 55.0, 0.2, -0.2}, {3000.0, 55.0, 0.2, 0.0}};  // nothing for R ≤ 3000 m
     c.layout.source = {"case.yaml", 12, "catenary.layout"};
     const geometry::CurvedTrack track = left_curve(1000.0);
     try {
