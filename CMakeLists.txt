@@ -105,6 +105,11 @@ if(RAILCOSIM_BENCH)
   target_compile_definitions(railcosim_bench_cosim PRIVATE RAILCOSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
                              RAILCOSIM_BINARY="$<TARGET_FILE:railcosim>")
   add_dependencies(railcosim_bench_cosim railcosim)
+  add_executable(railcosim_bench_curve ${CMAKE_SOURCE_DIR}/bench/cosim/bench_curve.cpp)
+  target_link_libraries(railcosim_bench_curve PRIVATE nlohmann_json::nlohmann_json)
+  target_compile_definitions(railcosim_bench_curve PRIVATE RAILCOSIM_SOURCE_DIR="${CMAKE_SOURCE_DIR}"
+                             RAILCOSIM_BINARY="$<TARGET_FILE:railcosim>")
+  add_dependencies(railcosim_bench_curve railcosim)
 endif()
 
 # The malformed-case corpus under ASan/UBSan, and a libFuzzer target for the case loader with a

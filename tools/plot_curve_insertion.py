@@ -269,7 +269,7 @@ def print_tables(cases, window):
 def print_support_table(cases, lo, hi):
     print(f"\n### Steady arms from {lo:g} m to {hi:g} m: lateral force (N), vertical force (N), angle (deg), "
           "P = pull-off / p = push-off\n")
-    hdr = ["s (m)", "R (m), R 4000 case"] + [c["label"] for c in cases]
+    hdr = ["s (m)", "R (m), R 4000 track"] + [c["label"] for c in cases]
     print("| " + " | ".join(hdr) + " |")
     print("|" + "---|" * len(hdr))
     ref = [a for a in cases[-1]["arms"] if lo <= a["s"] <= hi]
