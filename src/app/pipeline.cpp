@@ -81,6 +81,25 @@ io::Summary assess(const Prepared& prep, const models::RunResult& r, const std::
             const std::vector<double> rw(rec.force_N.begin() + static_cast<long>(i0), rec.force_N.begin() + static_cast<long>(i1));
             ps.stats = post::contact_force_statistics(fw, rw);
         }
+        // Several contact wires (an overlap): each wire's share over the same window samples.
+        if (rec.wires.size() > 1)
+            for (const WireContactRecord& wr : rec.wires) {
+                io::WireSummary ws;
+                ws.name = wr.name;
+                if (i1 > i0) {
+                    long in_contact = 0;
+                    double sum = 0.0;
+                    for (std::size_t i = i0; i < i1; ++i) {
+                        in_contact += wr.in_contact[i];
+                        sum += wr.force_N[i];
+                        ws.max_N = std::max(ws.max_N, wr.force_N[i]);
+                    }
+                    const double samples = static_cast<double>(i1 - i0);
+                    ws.contact_time_percent = 100.0 * static_cast<double>(in_contact) / samples;
+                    ws.mean_N = sum / samples;
+                }
+                ps.wires.push_back(ws);
+            }
         // Uplift at the steady arms inside the window (ends included), largest over the run.
         for (const models::SupportRecord& sup : r.supports) {
             if (sup.s_m < from - 1e-6 || sup.s_m > to + 1e-6) continue;
@@ -98,6 +117,7 @@ io::Summary assess(const Prepared& prep, const models::RunResult& r, const std::
         }
         s.pantographs.push_back(ps);
     }
+    s.events = r.events;
     const models::RunStats& st = r.stats;
     s.performance = {st.wall_s, st.simulated_s, st.steps, st.solves, st.dofs, st.initialisation_s, st.dt_s,
                      st.unconverged_steps, st.max_iterations_used};
@@ -206,11 +226,19 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
     std::vector<std::vector<double>> filtered;
     for (std::size_t p = 0; p < r.pantographs.size(); ++p) filtered.push_back(filtered_force(prep.kase, r, p));
     io::Summary s = assess(prep, r, filtered);
+    // Events (a contact wire that left a strip while in contact): on the terminal as well.
+    for (const ContactEvent& e : r.events)
+        std::fprintf(stderr, "railcosim: event: %s: contact wire '%s' left the usable length of the strip of pantograph '%s' "
+                             "at t = %.4f s, s = %.2f m (%.3f m from the strip centre)\n",
+                     e.kind.c_str(), e.wire.c_str(), e.pantograph.c_str(), e.time_s, e.position_m, e.lateral_m);
     for (std::size_t p = 0; p < r.pantographs.size(); ++p) {
         const models::PantographRecord& rec = r.pantographs[p];
-        io::write_csv((std::filesystem::path(out_dir) / fmt::format("contact_force_{}.csv", rec.name)).string(),
-                      {{"time_s", &rec.time_s}, {"position_m", &rec.position_m}, {"force_raw_N", &rec.force_N},
-                       {"force_filtered_N", &filtered[p]}});
+        std::vector<io::CsvColumn> columns{{"time_s", &rec.time_s}, {"position_m", &rec.position_m},
+                                           {"force_raw_N", &rec.force_N}, {"force_filtered_N", &filtered[p]}};
+        // Several contact wires: each wire's raw force after the four columns of the sum.
+        if (rec.wires.size() > 1)
+            for (const WireContactRecord& wr : rec.wires) columns.push_back({"force_raw_" + wr.name + "_N", &wr.force_N});
+        io::write_csv((std::filesystem::path(out_dir) / fmt::format("contact_force_{}.csv", rec.name)).string(), columns);
     }
     // results.h5: every recorded channel (docs/results-format.md), also for an incomplete run.
     io::ResultsH5Input h5;
@@ -224,6 +252,7 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
     h5.filtered_force_N = std::move(filtered);
     h5.supports = &r.supports;
     h5.catenary = &r.catenary;
+    h5.events = &r.events;
     h5.summary_json = io::to_json(s).dump(2) + "\n";
     io::write_results_h5((std::filesystem::path(out_dir) / "results.h5").string(), h5);
     if (options.animation) {

@@ -59,8 +59,8 @@ Eigen::Matrix<double, 12, 1> gather(const std::array<int, 12>& dofs, const Eigen
 // Intersection of the (deformed) element chord i–j with the strip line a–b, both projected on the
 // plane normal to the strip normal n (the thesis uses the world xy plane, Eq. 7.5; on canted track
 // the strip plane is the right one). Returns ξ on the element and λ along the strip from a.
-bool WireContact::intersect(const Element& e, const Eigen::VectorXd& d, const StripState& s, double& xi,
-                            double& lambda) const {
+bool WireContact::intersect(const Element& e, const Eigen::VectorXd& d, const StripState& s, bool within_strip,
+                            double& xi, double& lambda) const {
     const Eigen::Vector3d& n = s.n_W;
     auto project = [&](const Eigen::Vector3d& p) { return Eigen::Vector3d(p - n.dot(p) * n); };
     const Eigen::Vector3d pi = project(e.p_i0 + node_disp(e.dofs, d, 0));
@@ -76,26 +76,32 @@ bool WireContact::intersect(const Element& e, const Eigen::VectorXd& d, const St
     // 1 mm of tolerance along the wire, so that a strip exactly over a node, or over a wire end
     // that the static load has pulled back by a fraction of a millimetre, is found (xi is clamped).
     const double eps = 1e-3 / e.L;
-    if (xi < -eps || xi > 1.0 + eps || mu < 0.0 || mu > 1.0) return false;
+    if (xi < -eps || xi > 1.0 + eps) return false;
+    if (within_strip && (mu < 0.0 || mu > 1.0)) return false;
     xi = std::clamp(xi, 0.0, 1.0);
     return true;
+}
+
+int WireContact::search(const Eigen::VectorXd& d, const StripState& strip, const ContactMemory& memory,
+                        bool within_strip, double& xi, double& lambda) const {
+    const int ne = static_cast<int>(elements_.size());
+    // Local search outwards from the last element: the strip moves at most a few elements per step.
+    const int start = memory.last_element >= 0 ? memory.last_element : 0;
+    for (int off = 0; off < ne; ++off) {
+        for (int sgn : {1, -1}) {
+            const int k = start + sgn * off;
+            if (k < 0 || k >= ne || (off == 0 && sgn < 0)) continue;
+            if (intersect(elements_[static_cast<std::size_t>(k)], d, strip, within_strip, xi, lambda)) return k;
+        }
+    }
+    return -1;
 }
 
 ContactResult WireContact::evaluate(const Eigen::VectorXd& d, const Eigen::VectorXd& v, const StripState& strip,
                                     const ContactMemory& memory) const {
     ContactResult r;
-    const int ne = static_cast<int>(elements_.size());
-    // Local search outwards from the last element: the strip moves at most a few elements per step.
-    const int start = memory.last_element >= 0 ? memory.last_element : 0;
-    int found = -1;
     double xi = 0.0, lambda = 0.0;
-    for (int off = 0; off < ne && found < 0; ++off) {
-        for (int sgn : {1, -1}) {
-            const int k = start + sgn * off;
-            if (k < 0 || k >= ne || (off == 0 && sgn < 0)) continue;
-            if (intersect(elements_[static_cast<std::size_t>(k)], d, strip, xi, lambda)) { found = k; break; }
-        }
-    }
+    const int found = search(d, strip, memory, true, xi, lambda);
     if (found < 0) return r;
     const Element& e = elements_[static_cast<std::size_t>(found)];
     r.element_found = true;
@@ -123,10 +129,31 @@ ContactResult WireContact::evaluate(const Eigen::VectorXd& d, const Eigen::Vecto
     return r;
 }
 
+ContactResult WireContact::locate(const Eigen::VectorXd& d, const StripState& strip, const ContactMemory& memory) const {
+    ContactResult r;
+    double xi = 0.0, lambda = 0.0;
+    const int found = search(d, strip, memory, false, xi, lambda);
+    if (found < 0) return r;
+    const Element& e = elements_[static_cast<std::size_t>(found)];
+    r.element_found = true;
+    r.element = found;
+    r.xi = xi;
+    r.lambda_m = lambda;  // signed: < 0 beyond end a, > strip length beyond end b
+    r.dofs = e.dofs;
+    const Eigen::Matrix<double, 3, 12> N = fem::beam_translation_shape_world(xi, e.L, e.R_WL);
+    r.p_wire_W = e.p_i0 + xi * (e.p_j0 - e.p_i0) + N * gather(e.dofs, d);               // Eq. 7.3–7.4
+    const Eigen::Vector3d ab = strip.p_b_W - strip.p_a_W;
+    r.p_strip_W = strip.p_a_W + (lambda / ab.norm()) * ab;                               // on the line a–b, extended
+    r.penetration_m = -(strip.n_W.dot(r.p_wire_W - r.p_strip_W) - radius_);
+    return r;
+}
+
 void WireContact::commit(const ContactResult& r, ContactMemory& m) {
     if (r.element_found) m.last_element = r.element;
     if (r.in_contact && !m.was_in_contact) m.approach_speed = r.penetration_rate;
     m.was_in_contact = r.in_contact;
+    m.was_over_strip = r.element_found;
+    m.was_penetrating = r.element_found && r.penetration_m > 0.0;
 }
 
 }  // namespace railcosim::contact

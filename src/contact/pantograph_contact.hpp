@@ -40,11 +40,18 @@ struct ContactLaw {
     double restitution = 1.0;
 };
 
-// Per-contact memory (Hertz approach speed; last element for a local search).
+// Per-contact memory (Hertz approach speed; last element for a local search). One per
+// (strip, wire) pair: with several contact wires over one strip each contact has its own.
 struct ContactMemory {
     int last_element = -1;
     bool was_in_contact = false;
     double approach_speed = 0.0;  // m/s, δ̇ at the start of the current contact
+    // The last committed result: the wire crossed the strip (was_over_strip) and was pressed into
+    // it (was_penetrating, δ > 0; with the Hertz damping clamp the force may be 0 while δ > 0).
+    // A wire that was in contact or penetrating and is no longer over the strip has left it
+    // sideways (an event, models/simulation.cpp), not merely lifted off.
+    bool was_over_strip = false;
+    bool was_penetrating = false;
 };
 
 struct ContactResult {
@@ -72,6 +79,11 @@ public:
     // `memory` is read for the search start and updated with commit().
     ContactResult evaluate(const Eigen::VectorXd& d, const Eigen::VectorXd& v, const StripState& strip,
                            const ContactMemory& memory) const;
+    // Where the strip line, extended beyond the strip's ends, crosses the wire: the position of a
+    // wire that is not over the strip (lambda_m < 0 or > the strip length), for events and records.
+    // Geometry only: force_N = 0, in_contact = false, no nodal forces. element_found = false if
+    // the line crosses the wire nowhere (e.g. a section that has not begun at this position).
+    ContactResult locate(const Eigen::VectorXd& d, const StripState& strip, const ContactMemory& memory) const;
     // Accept a converged result into the memory (call once per time step).
     static void commit(const ContactResult& r, ContactMemory& memory);
 
@@ -88,7 +100,12 @@ private:
         double L;
         Eigen::Matrix3d R_WL;
     };
-    bool intersect(const Element& e, const Eigen::VectorXd& d, const StripState& s, double& xi, double& lambda) const;
+    // within_strip: the crossing must lie on the strip segment a–b (false: anywhere on its line).
+    bool intersect(const Element& e, const Eigen::VectorXd& d, const StripState& s, bool within_strip, double& xi,
+                   double& lambda) const;
+    // Local search outwards from the memory's last element; the element index or −1.
+    int search(const Eigen::VectorXd& d, const StripState& s, const ContactMemory& memory, bool within_strip,
+               double& xi, double& lambda) const;
     const fem::FeSystem& sys_;
     std::vector<int> chain_;
     std::vector<Element> elements_;

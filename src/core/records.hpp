@@ -9,6 +9,17 @@
 
 namespace railcosim {
 
+// The contact of one contact wire with a pantograph's strip (several in an overlap span, where two
+// sections' wires touch the same strip, thesis §13.5). Same samples as the PantographRecord.
+struct WireContactRecord {
+    std::string name;                        // the contact wire (models::ContactWireChain::name)
+    std::vector<double> force_N;             // this wire's contact force, raw
+    std::vector<double> lateral_on_strip_m;  // its crossing of the strip line, from the strip centre (+ left);
+                                             // beyond ±strip_length/2 when off the strip, NaN if none
+    std::vector<int> in_contact;             // 1 while this wire presses on the strip
+    std::vector<std::array<double, 3>> contact_point_W;  // on this wire's centreline, world, m (NaN if none)
+};
+
 struct PantographRecord {
     std::string name;
     // One sample per recorded time step (output.sample_interval).
@@ -18,6 +29,22 @@ struct PantographRecord {
     std::vector<std::array<double, 3>> contact_point_W;  // on the contact wire centreline, world, m
     // Kinematics of every stage (stage 0 = lowest), heights above the base along ζ.
     std::vector<std::vector<double>> stage_height_m, stage_velocity_m_s, stage_acceleration_m_s2;  // [stage][sample]
+    // Every contact wire's own contact (catenary order). force_N above is their sum; lateral_on_strip_m
+    // and contact_point_W are force-weighted means over the wires in contact (the one wire's values
+    // when at most one presses). Empty for records that come from elsewhere (tests, tools).
+    std::vector<WireContactRecord> wires;
+};
+
+// Something that happened during a run that the time series alone would hide.
+//   "left_strip": a contact wire in contact with (or pressed into) a strip moved beyond the strip's
+//   usable length (PantographConfig::strip_length) sideways: its contact is lost, not lifted off.
+struct ContactEvent {
+    std::string kind;        // "left_strip"
+    std::string pantograph;  // PantographConfig::name
+    std::string wire;        // contact-wire name
+    double time_s = 0.0;
+    double position_m = 0.0;  // pantograph (base) position along the track
+    double lateral_m = 0.0;   // where the wire crosses the strip line, from the strip centre (+ left); NaN if unknown
 };
 
 struct SupportRecord {

@@ -106,6 +106,19 @@ public:
         numeric(path, {v.size()}, v.data(), false, unit, description);
     }
 
+    // A 1-D dataset of variable-length UTF-8 strings.
+    void strings(const std::string& path, const std::vector<std::string>& v, const std::string& description) {
+        H5::DSetCreatPropList plist;
+        H5Pset_obj_track_times(plist.getId(), false);
+        const H5::StrType t = utf8_string_type();
+        const hsize_t n = v.size();
+        H5::DataSet d = file_.createDataSet(path, t, H5::DataSpace(1, &n), plist);
+        std::vector<const char*> ptr;
+        for (const std::string& x : v) ptr.push_back(x.c_str());
+        if (n) d.write(ptr.data(), t);
+        string_attribute(d, "description", description);
+    }
+
 private:
     H5::H5File file_;
 };
@@ -127,11 +140,35 @@ std::vector<double> flatten_rows(const std::vector<std::vector<double>>& rows) {
     return out;
 }
 
+bool valid_group_name(const std::string& name) {
+    return !name.empty() && name != "." && name != ".." && name.find('/') == std::string::npos &&
+           name.find(',') == std::string::npos;
+}
+
+// /pantographs/<name>/wires/<wire>/: one contact wire's own contact with the strip.
+void write_wire(Writer& w, const std::string& g, const WireContactRecord& r, std::size_t n) {
+    require(valid_group_name(r.name),
+            "contact-wire name '" + r.name + "' cannot name an HDF5 group (empty, '.', or contains '/' or ',')");
+    require(r.force_N.size() == n && r.lateral_on_strip_m.size() == n && r.in_contact.size() == n &&
+                r.contact_point_W.size() == n,
+            "wire " + r.name + ": channels of different lengths");
+    const std::string gw = g + "/wires/" + r.name;
+    w.group(gw);
+    w.vector(gw + "/force_raw", r.force_N, "N", "contact force of this wire on the strip, unfiltered");
+    w.vector(gw + "/lateral_on_strip", r.lateral_on_strip_m, "m",
+             "where this wire crosses the strip line, from the strip centre, positive to the left; beyond "
+             "+-strip_length/2 when the wire is not over the strip, NaN when it crosses the line nowhere");
+    w.numeric(gw + "/in_contact", {n}, r.in_contact.data(), true, "1", "1 while this wire presses on the strip, else 0");
+    const std::vector<double> cp = flatten3(r.contact_point_W);
+    w.numeric(gw + "/contact_point_wire", {n, 3}, cp.data(), false, "m",
+              "contact point on this wire's centreline (or its crossing of the strip line), world x, y, z "
+              "[sample][xyz]; NaN when it crosses the line nowhere");
+}
+
 void write_pantograph(Writer& w, const PantographRecord& p, const std::vector<double>& filtered, int index) {
     const std::size_t n = p.time_s.size();
     const std::string name = p.name;
-    require(!name.empty() && name != "." && name != ".." && name.find('/') == std::string::npos &&
-                name.find(',') == std::string::npos,
+    require(valid_group_name(name),
             "pantograph name '" + name + "' cannot name an HDF5 group (empty, '.', or contains '/' or ',')");
     for (const auto* v : {&p.position_m, &p.force_N, &p.lateral_on_strip_m, &p.head_height_m, &filtered})
         require(v->size() == n, "pantograph " + name + ": channels of different lengths");
@@ -173,6 +210,32 @@ void write_pantograph(Writer& w, const PantographRecord& p, const std::vector<do
                                   std::string(desc) + " [stage][sample], stage 0 lowest");
         string_attribute(d, "channels", "rows");  // export: ".../stages/height/<k>" is stage k
     }
+    if (!p.wires.empty()) {
+        w.group(g + "/wires");
+        for (const WireContactRecord& r : p.wires) write_wire(w, g, r, n);
+    }
+}
+
+// /events: one row per event of the run (kind "left_strip", core/records.hpp), columns as datasets.
+void write_events(Writer& w, const std::vector<ContactEvent>& events) {
+    w.group("/events");
+    std::vector<std::string> kind, panto, wire;
+    std::vector<double> t, s, y;
+    for (const ContactEvent& e : events) {
+        kind.push_back(e.kind);
+        panto.push_back(e.pantograph);
+        wire.push_back(e.wire);
+        t.push_back(e.time_s);
+        s.push_back(e.position_m);
+        y.push_back(e.lateral_m);
+    }
+    w.strings("/events/kind", kind, "what happened: left_strip = a contact wire in contact left the strip's usable length");
+    w.strings("/events/pantograph", panto, "pantograph name");
+    w.strings("/events/wire", wire, "contact-wire name");
+    w.vector("/events/time", t, "s", "time of the event");
+    w.vector("/events/position", s, "m", "pantograph position along the track at the event");
+    w.vector("/events/lateral_on_strip", y, "m",
+             "where the wire crosses the strip line, from the strip centre, positive to the left (NaN: unknown)");
 }
 
 void write_catenary(Writer& w, const CatenaryRecord& c) {
@@ -231,6 +294,8 @@ void write_all(Writer& w, const ResultsH5Input& in) {
     w.group("/pantographs");
     for (std::size_t p = 0; p < in.pantographs->size(); ++p)
         write_pantograph(w, (*in.pantographs)[p], in.filtered_force_N[p], static_cast<int>(p));
+
+    write_events(w, in.events ? *in.events : std::vector<ContactEvent>{});
 
     if (in.catenary) write_catenary(w, *in.catenary);
     else write_catenary(w, CatenaryRecord{});

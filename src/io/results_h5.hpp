@@ -27,6 +27,7 @@ struct ResultsH5Input {
     std::vector<std::vector<double>> filtered_force_N;  // one per pantograph, same length as its force_N
     const std::vector<SupportRecord>* supports = nullptr;
     const CatenaryRecord* catenary = nullptr;
+    const std::vector<ContactEvent>* events = nullptr;  // /events (empty table when null)
     std::string summary_json;            // summary.json text
 };
 

@@ -23,7 +23,7 @@ nlohmann::json to_json(const Summary& s) {
         for (const auto& c : p.en50367.criteria)
             criteria.push_back({{"quantity", c.quantity}, {"rule", c.rule}, {"value", c.value}, {"limit", c.limit},
                                 {"pass", c.pass}});
-        j["pantographs"].push_back({
+        json entry = {
             {"name", p.name},
             {"window_m", {p.window_from_m, p.window_to_m}},
             {"window_partial", p.window_partial},
@@ -40,7 +40,26 @@ nlohmann::json to_json(const Summary& s) {
             {"max_uplift_at_support_m", p.max_uplift_at_support_m},
             {"max_uplift_support_position_m", p.max_uplift_support_s_m},
             {"en50367", {{"mean_target_N", p.en50367.mean_target_N}, {"pass", p.en50367.pass}, {"criteria", criteria}}},
-        });
+        };
+        if (!p.wires.empty()) {
+            entry["wires"] = json::array();
+            for (const WireSummary& w : p.wires)
+                entry["wires"].push_back({{"name", w.name},
+                                          {"contact_time_percent", w.contact_time_percent},
+                                          {"max_N", w.max_N},
+                                          {"mean_N", w.mean_N}});
+        }
+        j["pantographs"].push_back(std::move(entry));
+    }
+    if (!s.events.empty()) {
+        j["events"] = json::array();
+        for (const ContactEvent& e : s.events)  // a NaN lateral_m (unknown) is written as null
+            j["events"].push_back({{"kind", e.kind},
+                                   {"pantograph", e.pantograph},
+                                   {"wire", e.wire},
+                                   {"time_s", e.time_s},
+                                   {"position_m", e.position_m},
+                                   {"lateral_m", e.lateral_m}});
     }
     const PerformanceSummary& f = s.performance;
     j["performance"] = {{"wall_s", f.wall_s},

@@ -7,10 +7,18 @@
 
 #include <nlohmann/json.hpp>
 
+#include "core/records.hpp"
 #include "post/en50367.hpp"
 #include "post/statistics.hpp"
 
 namespace railcosim::io {
+
+// One contact wire's share of a pantograph's contact, over the analysis window (raw force).
+struct WireSummary {
+    std::string name;
+    double contact_time_percent = 0.0;  // share of the window's samples with this wire in contact
+    double max_N = 0.0, mean_N = 0.0;   // of its raw contact force over the window's samples
+};
 
 struct PantographSummary {
     std::string name;
@@ -21,6 +29,7 @@ struct PantographSummary {
     double max_uplift_at_support_m = 0.0;
     double max_uplift_support_s_m = 0.0;
     post::En50367Assessment en50367;
+    std::vector<WireSummary> wires;  // "wires": only when the catenary has more than one contact wire
 };
 
 struct PerformanceSummary {
@@ -41,6 +50,7 @@ struct Summary {
     std::vector<PantographSummary> pantographs;
     PerformanceSummary performance;
     double init_max_deviation_m = 0.0;
+    std::vector<ContactEvent> events;  // "events": omitted when there are none
 };
 
 nlohmann::json to_json(const Summary& s);

@@ -430,13 +430,12 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     }
 
     out.fe = std::move(fin.fe);
-    out.contact_wire_chain = fin.cw.beams;
+    out.contact_wires = {{"contact_wire", fin.cw.beams, contact_wire_radius(c)}};
     out.cw_support_nodes = fin.cw_support_nodes;
     out.support_s = lay.support_s;
     out.dropper_bars = fin.dropper_bars;
     out.dropper_s = lay.dropper_s;
     for (int bar : fin.dropper_bars) out.cw_dropper_nodes.push_back(out.fe.bars[static_cast<std::size_t>(bar)].i);
-    out.contact_wire_radius = contact_wire_radius(c);
     out.span_length = c.span_length;
     out.first_span_start_s = 0.0;
     out.last_span_end_s = c.spans * c.span_length;

@@ -50,15 +50,22 @@ struct InitialisationReport {
     double seconds = 0.0;
 };
 
+// One contact wire the pantograph strips can touch (one per catenary section; two overlap in an
+// overlap span, thesis §13.5). Each is searched and evaluated as its own contact (contact/).
+struct ContactWireChain {
+    std::string name;        // names its result channels (results.h5 /pantographs/<p>/wires/<name>)
+    std::vector<int> beams;  // beam indices into fe.beams, consecutive, in track order
+    double radius_m = 0.0;   // radius of the contact surface, sqrt(A/π)
+};
+
 struct CatenaryModel {
     fem::FeModel fe;                     // final model (after initialisation)
-    std::vector<int> contact_wire_chain; // beam indices of the contact wire, in track order
+    std::vector<ContactWireChain> contact_wires;  // every contact wire, one per section
     std::vector<int> cw_support_nodes;   // contact-wire node at each support (steady arm), in order
     std::vector<double> support_s;       // track position of each support, m
     std::vector<int> dropper_bars;       // bar indices of the droppers, in order
     std::vector<double> dropper_s;       // track position of each dropper, m
     std::vector<int> cw_dropper_nodes;
-    double contact_wire_radius = 0.0;    // m, sqrt(A/π)
     double first_span_start_s = 0.0;     // track position of the first modelled (non-entry) span: 0
     double last_span_end_s = 0.0;        // end of the last modelled span
     double span_length = 0.0;

@@ -40,14 +40,64 @@ contact::StripState to_strip(const cosim::StripKinematics& k) {
     return s;
 }
 
-cosim::ContactLoad to_load(const contact::ContactResult& r, const Eigen::Vector3d& n, double t) {
+// The contacts of one strip with every contact wire, as the pantograph feels them. All contact
+// forces act along the strip normal (−f_w n on the strip, Eq. 7.11), so they add up to one force
+// f = Σ f_w, and its moment about any point equals that of the separate contacts when it is applied
+// at d = Σ f_w d_w / f, a point of the strip between the contact points d_w (the pantograph's roll
+// and the strip's torsion see the right moment). The contact point on the wire and the position
+// along the strip are weighted the same way, for the records. When at most one wire presses, its
+// own values are taken as they are: with one contact wire the run is the single contact, bit for bit.
+struct StripContact {
+    bool over_strip = false;  // some wire crosses the strip within its usable length
+    int in_contact = 0;       // number of wires pressing on the strip
+    double force_N = 0.0;     // Σ f_w
+    double lambda_m = 0.0;    // along the strip from end a
+    Eigen::Vector3d p_strip_W = Eigen::Vector3d::Zero(), p_wire_W = Eigen::Vector3d::Zero();
+};
+
+StripContact combine(std::span<const contact::ContactResult> wires) {
+    StripContact s;
+    const contact::ContactResult* pressing = nullptr;  // a wire in contact
+    const contact::ContactResult* nearest = nullptr;   // the wire over the strip with the smallest gap
+    for (const contact::ContactResult& r : wires) {
+        if (!r.element_found) continue;
+        s.over_strip = true;
+        if (!nearest || r.penetration_m > nearest->penetration_m) nearest = &r;
+        if (r.in_contact) {
+            ++s.in_contact;
+            pressing = &r;
+        }
+    }
+    if (s.in_contact <= 1) {
+        if (const contact::ContactResult* r = s.in_contact == 1 ? pressing : nearest) {
+            s.force_N = r->force_N;
+            s.lambda_m = r->lambda_m;
+            s.p_strip_W = r->p_strip_W;
+            s.p_wire_W = r->p_wire_W;
+        }
+        return s;
+    }
+    for (const contact::ContactResult& r : wires) {
+        if (!r.in_contact) continue;
+        s.force_N += r.force_N;
+        s.lambda_m += r.force_N * r.lambda_m;
+        s.p_strip_W += r.force_N * r.p_strip_W;
+        s.p_wire_W += r.force_N * r.p_wire_W;
+    }
+    s.lambda_m /= s.force_N;
+    s.p_strip_W /= s.force_N;
+    s.p_wire_W /= s.force_N;
+    return s;
+}
+
+cosim::ContactLoad to_load(const StripContact& sc, const Eigen::Vector3d& n, double t) {
     cosim::ContactLoad l;
     l.time_s = t;
     for (int i = 0; i < 3; ++i) {
-        l.force_W[i] = -r.force_N * n[i];
-        l.point_W[i] = r.p_strip_W[i];
+        l.force_W[i] = -sc.force_N * n[i];
+        l.point_W[i] = sc.p_strip_W[i];
     }
-    l.in_contact = r.in_contact ? 1 : 0;
+    l.in_contact = sc.in_contact;
     return l;
 }
 
@@ -206,7 +256,14 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     const fem::FeSystem sys = fem::assemble(cat.fe);
     const fem::SlackBars slack(cat.fe, sys);
     const contact::ContactLaw law = contact_law(c.contact);
-    const contact::WireContact wire(cat.fe, sys, cat.contact_wire_chain, cat.contact_wire_radius, law);
+    // One contact per (pantograph p, contact wire w), index k = p·nw + w: each with its own search
+    // memory and Hertz approach speed.
+    const std::size_t nw = cat.contact_wires.size();
+    RAILCOSIM_CHECK(nw > 0, "the catenary model has no contact wire");
+    std::vector<contact::WireContact> wires;
+    wires.reserve(nw);
+    for (const ContactWireChain& cw : cat.contact_wires) wires.emplace_back(cat.fe, sys, cw.beams, cw.radius_m, law);
+    auto pair_index = [nw](std::size_t p, std::size_t w) { return p * nw + w; };
     res.stats.dt_s = dt;
     res.stats.dofs = sys.n;
     res.stats.initialisation_s = cat.init.seconds;
@@ -224,7 +281,7 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
                                          s_start[p], cat.support_s.front(), cat.support_s.back()));
     }
     std::vector<double> head_height(np, 0.0);
-    std::vector<contact::ContactMemory> memory(np);
+    std::vector<contact::ContactMemory> memory(np * nw);
     Eigen::VectorXd d0, d_unloaded;
     std::unique_ptr<PantographSide> side;
     if (mb) {
@@ -242,7 +299,8 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
                                 equilibrium_head_height(c, c.pantographs[p]));
         side = std::make_unique<MonolithicSide>(std::move(pantos));
     }
-    std::vector<double> start_force(np, 0.0);
+    std::vector<double> start_force(np, 0.0);       // Σ over the wires, per pantograph
+    std::vector<double> start_force_pair(np * nw, 0.0);  // per contact k
     // Strip of pantograph p at rest at a height h above its base (h = 0: on the roof, to probe the
     // wire). A co-simulated pantograph describes where its strip is (a real single-arm mechanism
     // carries it ahead of or behind its base point); the monolithic one has it over the base.
@@ -268,88 +326,151 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         const Eigen::VectorXd zero = Eigen::VectorXd::Zero(sys.n);
         d0 = fem::solve_static(cat.fe, sys, K, zero).d;
         d_unloaded = d0;  // the catenary under gravity and tension alone: reference of the uplift
-        // Strip of pantograph p at a height h above its base (h = 0: on the roof, to probe the wire).
-        // Coupled static start. Unknowns: the contact forces F_p. The head of pantograph p stands at
-        // h_eq + c_p (F_static − F_p) (c_p its static compliance); the wire, under Σ F_q at the contact
-        // points, has its lower surface at w_p(F) (a static solve, slack droppers included);
-        // F_p = law(h_p − w_p). Safeguarded quasi-Newton on φ_p = F_p − law(δ_p), with the wire's
-        // linear compliance G_pp = b_pᵀ K⁻¹ b_p at the contact point in the Jacobian; converged to
-        // 1e-9 of the static force or an error.
-        std::vector<Eigen::VectorXd> unit(np);  // b_p = N(ξ)ᵀ n: the nodal load of a unit contact force
-        std::vector<double> G(np), F(np);
+        // Coupled static start. Unknowns: the contact forces F_i of the contacts i = (p, w) whose wire
+        // is over the strip at the start (one per pantograph on a single contact wire; two where an
+        // overlap puts two wires on a strip). The head of pantograph p stands at
+        // h_eq + c_p (F_static − Σ_w F_pw) (c_p its static compliance); wire w, under all the forces
+        // at the contact points, has its lower surface at w_i(F) (a static solve, slack droppers
+        // included); F_i = law(h_p − w_i). Safeguarded quasi-Newton on φ_i = F_i − law(δ_i), with the
+        // wires' linear compliance G_ij = b_iᵀ K⁻¹ b_j between the contact points of one strip in the
+        // Jacobian; converged to 1e-9 of the static force or an error.
+        struct StartContact {
+            std::size_t p, w;
+            Eigen::VectorXd b, z;  // b = N(ξ)ᵀ n: the nodal load of a unit contact force; z = K⁻¹ b
+        };
+        std::vector<StartContact> pairs;
+        std::vector<std::vector<std::size_t>> pairs_of(np);  // the contacts of each pantograph's strip
+        auto wire_bottom_below = [&](const StartContact& sc, const contact::StripState& probe) {
+            const contact::ContactResult r = wires[sc.w].evaluate(d0, zero, probe, memory[pair_index(sc.p, sc.w)]);
+            return probe.n_W.dot(r.p_wire_W - probe.p_a_W) - cat.contact_wires[sc.w].radius_m;
+        };
         for (std::size_t p = 0; p < np; ++p) {
             const contact::StripState probe = strip_at(p, 0.0);
-            const contact::ContactResult r = wire.evaluate(d0, zero, probe, memory[p]);
-            if (!r.element_found)
+            for (std::size_t w = 0; w < nw; ++w) {
+                const std::size_t k = pair_index(p, w);
+                const contact::ContactResult r = wires[w].evaluate(d0, zero, probe, memory[k]);
+                if (!r.element_found) continue;  // this wire is not over the strip here
+                StartContact sc{p, w, Eigen::VectorXd::Zero(sys.n), {}};
+                // A strip 1 mm into the wire gives a positive force whose nodal loads, per newton, are b_i.
+                const double bottom = wire_bottom_below(sc, probe);
+                const contact::ContactResult rp = wires[w].evaluate(d0, zero, strip_at(p, bottom + 1e-3), memory[k]);
+                scatter_add(rp, sc.b);
+                sc.b /= rp.force_N;
+                K.solve(sc.b, sc.z);
+                pairs_of[p].push_back(pairs.size());
+                pairs.push_back(std::move(sc));
+            }
+            if (pairs_of[p].empty())
                 throw InputError(c.pantographs[p].source.file, c.pantographs[p].source.line,
                                  fmt::format("pantographs[{}]", p),
                                  "the contact wire is not above the contact strip at the start position "
                                  "(strip too short for the stagger?)");
-            // A strip 1 mm into the wire gives a positive force whose nodal loads, per newton, are b_p.
-            const double bottom = probe.n_W.dot(r.p_wire_W - probe.p_a_W) - cat.contact_wire_radius;
-            const contact::ContactResult rp = wire.evaluate(d0, zero, strip_at(p, bottom + 1e-3), memory[p]);
-            unit[p] = Eigen::VectorXd::Zero(sys.n);
-            scatter_add(rp, unit[p]);
-            unit[p] /= rp.force_N;
-            Eigen::VectorXd z;
-            K.solve(unit[p], z);
-            G[p] = unit[p].dot(z);
-            F[p] = c.pantographs[p].static_force;
         }
-        auto wire_bottom = [&](std::size_t p) {
-            const contact::StripState probe = strip_at(p, 0.0);
-            const contact::ContactResult r = wire.evaluate(d0, zero, probe, memory[p]);
-            return probe.n_W.dot(r.p_wire_W - probe.p_a_W) - cat.contact_wire_radius;
+        const std::size_t nc = pairs.size();
+        std::vector<double> F(nc), lo(nc, 0.0), hi(nc), G(nc), strip_force(np);
+        for (std::size_t i = 0; i < nc; ++i) {
+            const double fs = c.pantographs[pairs[i].p].static_force;
+            F[i] = fs / static_cast<double>(pairs_of[pairs[i].p].size());  // shared equally to begin with
+            hi[i] = 100.0 * fs;
+            G[i] = pairs[i].b.dot(pairs[i].z);
+        }
+        auto wire_bottom = [&](std::size_t i) { return wire_bottom_below(pairs[i], strip_at(pairs[i].p, 0.0)); };
+        auto sum_per_strip = [&]() {
+            for (std::size_t p = 0; p < np; ++p) {
+                strip_force[p] = 0.0;
+                for (std::size_t i : pairs_of[p]) strip_force[p] += F[i];
+            }
         };
         Eigen::VectorXd f_contact(sys.n);
-        std::vector<double> lo(np, 0.0), hi(np);
-        for (std::size_t p = 0; p < np; ++p) hi[p] = 100.0 * c.pantographs[p].static_force;
         for (int it = 0;; ++it) {
             f_contact.setZero();
-            for (std::size_t p = 0; p < np; ++p) f_contact += F[p] * unit[p];
+            for (std::size_t i = 0; i < nc; ++i) f_contact += F[i] * pairs[i].b;
             d0 = fem::solve_static(cat.fe, sys, K, f_contact).d;
-            side->static_heights(F, head_height);
+            sum_per_strip();
+            side->static_heights(strip_force, head_height);
             double worst = 0.0;
             for (std::size_t p = 0; p < np; ++p) {
                 const double fs = c.pantographs[p].static_force, cp = side->head_compliance(p);
-                const double delta = head_height[p] - wire_bottom(p);
-                const double phi = F[p] - contact::contact_force(law, delta, 0.0, 0.0);
-                const double slope = delta > 0.0 ? contact::contact_force_slope(law, delta) : 0.0;
-                worst = std::max(worst, std::abs(phi) / fs);
-                // φ increases with F (more force: higher wire, lower head, less penetration), so keep
-                // a bracket and fall back to bisection where Newton leaves it (the kink at δ = 0).
-                (phi < 0.0 ? lo[p] : hi[p]) = F[p];
-                const double newton = F[p] - phi / (1.0 + slope * (cp + G[p]));
-                F[p] = newton > lo[p] && newton < hi[p] ? newton : 0.5 * (lo[p] + hi[p]);
+                const std::vector<std::size_t>& ids = pairs_of[p];
+                const std::size_t m = ids.size();
+                Eigen::VectorXd phi(static_cast<Eigen::Index>(m)), slope(static_cast<Eigen::Index>(m));
+                for (std::size_t a = 0; a < m; ++a) {
+                    const std::size_t i = ids[a];
+                    const double delta = head_height[p] - wire_bottom(i);
+                    phi[static_cast<Eigen::Index>(a)] = F[i] - contact::contact_force(law, delta, 0.0, 0.0);
+                    slope[static_cast<Eigen::Index>(a)] = delta > 0.0 ? contact::contact_force_slope(law, delta) : 0.0;
+                    worst = std::max(worst, std::abs(phi[static_cast<Eigen::Index>(a)]) / fs);
+                }
+                if (m == 1) {
+                    // One wire on the strip. φ increases with F (more force: higher wire, lower head,
+                    // less penetration), so keep a bracket and fall back to bisection where Newton
+                    // leaves it (the kink at δ = 0).
+                    const std::size_t i = ids[0];
+                    (phi[0] < 0.0 ? lo[i] : hi[i]) = F[i];
+                    const double newton = F[i] - phi[0] / (1.0 + slope[0] * (cp + G[i]));
+                    F[i] = newton > lo[i] && newton < hi[i] ? newton : 0.5 * (lo[i] + hi[i]);
+                } else {
+                    // Several wires on the strip: they share one head, so the Jacobian is full,
+                    // ∂φ_a/∂F_b = δ_ab + s_a (c_p + G_ab) (s_a the contact law's slope). Newton on
+                    // the block, each force kept in [0, 100 F_static] (a wire below reach carries 0).
+                    Eigen::MatrixXd J(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
+                    for (std::size_t a = 0; a < m; ++a)
+                        for (std::size_t b = 0; b < m; ++b)
+                            J(static_cast<Eigen::Index>(a), static_cast<Eigen::Index>(b)) =
+                                (a == b ? 1.0 : 0.0) +
+                                slope[static_cast<Eigen::Index>(a)] * (cp + pairs[ids[a]].b.dot(pairs[ids[b]].z));
+                    const Eigen::VectorXd step = J.partialPivLu().solve(phi);
+                    for (std::size_t a = 0; a < m; ++a) {
+                        const std::size_t i = ids[a];
+                        F[i] = std::clamp(F[i] - step[static_cast<Eigen::Index>(a)], 0.0, hi[i]);
+                    }
+                }
             }
             if (worst < 1e-9) break;
             if (it >= 200)
                 throw NumericalError(fmt::format("static start: the pantograph–catenary equilibrium did not converge "
                                                  "(residual {:.3g} of the static force)", worst));
         }
-        side->static_heights(F, head_height);
+        sum_per_strip();
+        side->static_heights(strip_force, head_height);
+        for (std::size_t i = 0; i < nc; ++i) start_force_pair[pair_index(pairs[i].p, pairs[i].w)] = F[i];
         for (std::size_t p = 0; p < np; ++p) {
-            start_force[p] = F[p];
-            const contact::ContactResult r = wire.evaluate(d0, zero, strip_at(p, head_height[p]), memory[p]);
-            contact::WireContact::commit(r, memory[p]);
-            // A contact that exists from the static start has no impact speed: no hysteresis damping
-            // (Eq. 11.11) until it is lost and regained.
-            memory[p].approach_speed = std::numeric_limits<double>::infinity();
+            start_force[p] = strip_force[p];
+            for (std::size_t w = 0; w < nw; ++w) {
+                const std::size_t k = pair_index(p, w);
+                const contact::ContactResult r = wires[w].evaluate(d0, zero, strip_at(p, head_height[p]), memory[k]);
+                contact::WireContact::commit(r, memory[k]);
+                // A contact that exists from the static start has no impact speed: no hysteresis
+                // damping (Eq. 11.11) until it is lost and regained.
+                memory[k].approach_speed = std::numeric_limits<double>::infinity();
+            }
         }
     }
 
     std::vector<cosim::ContactLoad> load(np), committed_load(np);
-    std::vector<contact::ContactResult> contact_res(np);
+    std::vector<contact::ContactResult> contact_res(np * nw);  // index pair_index(p, w)
+    std::vector<StripContact> strip_contact(np);               // their resultant per strip
     for (std::size_t p = 0; p < np; ++p) {
         const contact::StripState st = strip_at(p, head_height[p]);
-        const contact::ContactResult r = wire.evaluate(d0, Eigen::VectorXd::Zero(sys.n), st, memory[p]);
+        // The start load: Σ of the start forces at their moment-equivalent point (see combine).
+        std::vector<contact::ContactResult> start_res(nw);
+        for (std::size_t w = 0; w < nw; ++w) {
+            start_res[w] = wires[w].evaluate(d0, Eigen::VectorXd::Zero(sys.n), st, memory[pair_index(p, w)]);
+            start_res[w].force_N = start_force_pair[pair_index(p, w)];
+            start_res[w].in_contact = start_res[w].force_N > 0.0;
+        }
+        const StripContact sc = combine(start_res);
         for (int i = 0; i < 3; ++i) {
             load[p].force_W[i] = -start_force[p] * st.n_W[i];
-            load[p].point_W[i] = r.p_strip_W[i];
+            load[p].point_W[i] = sc.p_strip_W[i];
         }
-        load[p].in_contact = 1;
+        load[p].in_contact = std::max(1, sc.in_contact);
         res.pantographs.push_back({});
         res.pantographs[p].name = c.pantographs[p].name;
+        for (const ContactWireChain& cw : cat.contact_wires) {
+            res.pantographs[p].wires.emplace_back();
+            res.pantographs[p].wires.back().name = cw.name;
+        }
     }
 
     // Static vertical position of each support, for the uplift.
@@ -367,7 +488,7 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     fem::Newmark nm = c.simulation.integrator == "hht" ? fem::Newmark::hht(sys, dt, c.simulation.hht_alpha)
                                                        : fem::Newmark(sys, dt);
     const double w_nl = nm.nonlinear_weight();  // 1 for Newmark, 1 + α for HHT
-    InfluenceColumns influence(nm, slack, sys.n, 64 + 32 * static_cast<int>(np));
+    InfluenceColumns influence(nm, slack, sys.n, 64 + 32 * static_cast<int>(np * nw));
     const int n = sys.n;
     // DOFs read by the nonlinear forces: every dropper's, plus those of the contact elements near
     // each strip (added per iteration). `mark` deduplicates with a generation counter.
@@ -377,7 +498,8 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         for (int a : slack.dofs(b))
             if (a >= 0 && mark[static_cast<std::size_t>(a)] != -2) { mark[static_cast<std::size_t>(a)] = -2; bar_dofs.push_back(a); }
     long generation = 0;
-    auto add_window = [&](int element) {
+    auto add_window = [&](std::size_t w, int element) {
+        const contact::WireContact& wire = wires[w];
         for (int e = std::max(0, element - 2); e <= std::min(wire.elements() - 1, element + 3); ++e)
             for (int a : wire.element_dofs(e))
                 if (a >= 0 && mark[static_cast<std::size_t>(a)] != -2 && mark[static_cast<std::size_t>(a)] != generation) {
@@ -435,11 +557,17 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         if (c.output.catenary_nodes == "all") {
             for (std::size_t k = 0; k < cat.fe.nodes.size(); ++k) cr.nodes.push_back(static_cast<int>(k));
         } else if (c.output.catenary_nodes == "contact_wire") {
-            for (int b : cat.contact_wire_chain) {
-                const fem::Beam& beam = cat.fe.beams[static_cast<std::size_t>(b)];
-                if (cr.nodes.empty()) cr.nodes.push_back(beam.i);
-                cr.nodes.push_back(beam.j);
-            }
+            std::vector<bool> taken(cat.fe.nodes.size(), false);  // a node shared by two chains once
+            auto take = [&](int node) {
+                if (!taken[static_cast<std::size_t>(node)]) cr.nodes.push_back(node);
+                taken[static_cast<std::size_t>(node)] = true;
+            };
+            for (const ContactWireChain& cw : cat.contact_wires)
+                for (int b : cw.beams) {
+                    const fem::Beam& beam = cat.fe.beams[static_cast<std::size_t>(b)];
+                    take(beam.i);
+                    take(beam.j);
+                }
         }
         for (std::size_t k = 0; k < cr.nodes.size(); ++k) {
             rec_index[static_cast<std::size_t>(cr.nodes[k])] = static_cast<int>(k);
@@ -475,13 +603,30 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         if (step % record_every != 0) return;
         for (std::size_t p = 0; p < np; ++p) {
             PantographRecord& rec = res.pantographs[p];
-            const contact::ContactResult& cres = contact_res[p];
+            const StripContact& sc = strip_contact[p];
             const cosim::PantographOutput& o = side->output(p);
+            const double half_strip = 0.5 * c.pantographs[p].strip_length;
             rec.time_s.push_back(o.strip.time_s);
             rec.position_m.push_back(o.base_position_m);
-            rec.force_N.push_back(cres.force_N);
-            rec.lateral_on_strip_m.push_back(cres.lambda_m - 0.5 * c.pantographs[p].strip_length);
-            rec.contact_point_W.push_back({cres.p_wire_W.x(), cres.p_wire_W.y(), cres.p_wire_W.z()});
+            rec.force_N.push_back(sc.force_N);
+            rec.lateral_on_strip_m.push_back(sc.lambda_m - half_strip);
+            rec.contact_point_W.push_back({sc.p_wire_W.x(), sc.p_wire_W.y(), sc.p_wire_W.z()});
+            for (std::size_t w = 0; w < nw; ++w) {
+                const std::size_t k = pair_index(p, w);
+                WireContactRecord& wr = rec.wires[w];
+                // A wire not over the strip: where it crosses the strip's line beyond the strip's
+                // ends (e.g. the outgoing wire of an overlap swinging away), NaN if nowhere.
+                const contact::ContactResult r = contact_res[k].element_found
+                                                     ? contact_res[k]
+                                                     : wires[w].locate(st.d, to_strip(o.strip), memory[k]);
+                const double nan = std::numeric_limits<double>::quiet_NaN();
+                wr.force_N.push_back(contact_res[k].force_N);
+                wr.in_contact.push_back(contact_res[k].in_contact ? 1 : 0);
+                wr.lateral_on_strip_m.push_back(r.element_found ? r.lambda_m - half_strip : nan);
+                wr.contact_point_W.push_back(r.element_found
+                                                 ? std::array<double, 3>{r.p_wire_W.x(), r.p_wire_W.y(), r.p_wire_W.z()}
+                                                 : std::array<double, 3>{nan, nan, nan});
+            }
             rec.head_height_m.push_back(c.pantographs[p].roof_height + o.head_height_m);
             for (std::size_t i = 0; i < rec.stage_height_m.size(); ++i) {
                 rec.stage_height_m[i].push_back(o.stage_height_m[i]);
@@ -490,14 +635,27 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
             }
         }
     };
+    // The event of wire w leaving pantograph p's strip, with where the wire crosses the strip's line.
+    auto left_strip = [&](std::size_t p, std::size_t w, double t, double s_m, const Eigen::VectorXd& d,
+                          const contact::StripState& strip) {
+        const contact::ContactResult r = wires[w].locate(d, strip, memory[pair_index(p, w)]);
+        return ContactEvent{"left_strip", c.pantographs[p].name, cat.contact_wires[w].name, t, s_m,
+                            r.element_found ? r.lambda_m - 0.5 * c.pantographs[p].strip_length
+                                            : std::numeric_limits<double>::quiet_NaN()};
+    };
+    std::vector<std::size_t> left;  // contacts that left their strip in the step
     side->start(load);
     for (std::size_t p = 0; p < np; ++p)
         for (auto* series : {&res.pantographs[p].stage_height_m, &res.pantographs[p].stage_velocity_m_s,
                              &res.pantographs[p].stage_acceleration_m_s2})
             series->resize(static_cast<std::size_t>(side->output(p).stages));
     // Contact at the static start, for the first record.
-    for (std::size_t p = 0; p < np; ++p)
-        contact_res[p] = wire.evaluate(state.d, state.v, to_strip(side->output(p).strip), memory[p]);
+    for (std::size_t p = 0; p < np; ++p) {
+        for (std::size_t w = 0; w < nw; ++w)
+            contact_res[pair_index(p, w)] =
+                wires[w].evaluate(state.d, state.v, to_strip(side->output(p).strip), memory[pair_index(p, w)]);
+        strip_contact[p] = combine(std::span(contact_res).subspan(pair_index(p, 0), nw));
+    }
     record(0, state);
     committed_load = load;
     const long progress_every = std::max(1L, nsteps / 200);
@@ -542,37 +700,57 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         for (; it <= max_it; ++it) {
             ++generation;
             interest.assign(bar_dofs.begin(), bar_dofs.end());
-            for (std::size_t p = 0; p < np; ++p) add_window(std::max(0, memory[p].last_element));
+            for (std::size_t k = 0; k < np * nw; ++k)
+                if (memory[k].last_element >= 0) add_window(k % nw, memory[k].last_element);  // wires ever found
             std::sort(interest.begin(), interest.end());
             refresh();
             wanted.clear();
             for (std::size_t p = 0; p < np; ++p) {
                 const cosim::StripKinematics trial = side->trial_strip(p, load[p]);
                 const contact::StripState strip = to_strip(trial);
-                contact_res[p] = wire.evaluate(cur.d, cur.v, strip, memory[p]);
-                if (contact_res[p].element_found && std::abs(contact_res[p].element - memory[p].last_element) > 2) {
-                    add_window(contact_res[p].element);  // moved beyond the refreshed window: refresh and redo
-                    std::sort(interest.begin(), interest.end());
-                    refresh();
-                    contact_res[p] = wire.evaluate(cur.d, cur.v, strip, memory[p]);
+                for (std::size_t w = 0; w < nw; ++w) {
+                    const std::size_t k = pair_index(p, w);
+                    contact_res[k] = wires[w].evaluate(cur.d, cur.v, strip, memory[k]);
+                    if (contact_res[k].element_found && std::abs(contact_res[k].element - memory[k].last_element) > 2) {
+                        add_window(w, contact_res[k].element);  // moved beyond the refreshed window: refresh and redo
+                        std::sort(interest.begin(), interest.end());
+                        refresh();
+                        contact_res[k] = wires[w].evaluate(cur.d, cur.v, strip, memory[k]);
+                    }
                 }
-                if (!contact_res[p].element_found) {
-                    res.stop_reason = fmt::format(
-                        "lost contact search for pantograph '{}' at t = {:.4f} s, s = {:.2f} m: the contact wire is not "
-                        "above its strip (stagger larger than half the strip length, or the run left the catenary)",
-                        c.pantographs[p].name, trial.time_s, side->output(p).base_position_m + V * dt);
+                strip_contact[p] = combine(std::span(contact_res).subspan(pair_index(p, 0), nw));
+                if (!strip_contact[p].over_strip) {
+                    // No wire over the strip any more: the run cannot go on. The wires that were
+                    // over it at the last step left it: events, with the stop.
+                    const double s_now = side->output(p).base_position_m + V * dt;
+                    for (std::size_t w = 0; w < nw; ++w)
+                        if (memory[pair_index(p, w)].was_over_strip)
+                            res.events.push_back(left_strip(p, w, trial.time_s, s_now, cur.d, strip));
+                    res.stop_reason =
+                        nw == 1 ? fmt::format("lost contact search for pantograph '{}' at t = {:.4f} s, s = {:.2f} m: the "
+                                              "contact wire is not above its strip (stagger larger than half the strip "
+                                              "length, or the run left the catenary)",
+                                              c.pantographs[p].name, trial.time_s, s_now)
+                                : fmt::format("lost contact search for pantograph '{}' at t = {:.4f} s, s = {:.2f} m: no "
+                                              "contact wire is above its strip (stagger larger than half the strip "
+                                              "length, or the run left the catenary)",
+                                              c.pantographs[p].name, trial.time_s, s_now);
                     break;
                 }
-                // Nodal loads below 1e-12 of the contact force are round-off of a strip normal that is
-                // vertical to the last bit only (a multibody head's rotation matrix): each entry kept
-                // is a low-rank column, so they would cost solves and time and change nothing.
-                const double negligible = 1e-12 * std::abs(contact_res[p].force_N);
-                for (int k = 0; k < 12; ++k) {
-                    const int a = contact_res[p].dofs[static_cast<std::size_t>(k)];
-                    const double fk = contact_res[p].nodal_forces[k];
-                    if (a >= 0 && fk != 0.0 && std::abs(fk) > negligible) wanted.emplace_back(a, fk);
+                for (std::size_t w = 0; w < nw; ++w) {
+                    const contact::ContactResult& r = contact_res[pair_index(p, w)];
+                    if (!r.element_found) continue;
+                    // Nodal loads below 1e-12 of the contact force are round-off of a strip normal that is
+                    // vertical to the last bit only (a multibody head's rotation matrix): each entry kept
+                    // is a low-rank column, so they would cost solves and time and change nothing.
+                    const double negligible = 1e-12 * std::abs(r.force_N);
+                    for (int k = 0; k < 12; ++k) {
+                        const int a = r.dofs[static_cast<std::size_t>(k)];
+                        const double fk = r.nodal_forces[k];
+                        if (a >= 0 && fk != 0.0 && std::abs(fk) > negligible) wanted.emplace_back(a, fk);
+                    }
                 }
-                load[p] = to_load(contact_res[p], strip.n_W, trial.time_s);
+                load[p] = to_load(strip_contact[p], strip.n_W, trial.time_s);
             }
             if (!res.stop_reason.empty()) break;
             for (std::size_t b = 0; b < slack.size(); ++b) {
@@ -635,8 +813,18 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
             break;
         }
         std::swap(state, cur);
-        for (std::size_t p = 0; p < np; ++p) contact::WireContact::commit(contact_res[p], memory[p]);
+        // A wire that was in contact (or pressed into the strip) at the last step and is no longer
+        // over the strip has slid off its end sideways: an event (the others still carry the strip).
+        left.clear();
+        for (std::size_t k = 0; k < np * nw; ++k)
+            if ((memory[k].was_in_contact || memory[k].was_penetrating) && !contact_res[k].element_found) left.push_back(k);
+        for (std::size_t k = 0; k < np * nw; ++k) contact::WireContact::commit(contact_res[k], memory[k]);
         side->commit();
+        for (std::size_t k : left) {
+            const std::size_t p = k / nw;
+            const cosim::PantographOutput& o = side->output(p);
+            res.events.push_back(left_strip(p, k % nw, state.t, o.base_position_m, state.d, to_strip(o.strip)));
+        }
         committed_load = load;
         for (std::size_t k = 0; k < res.supports.size(); ++k) {
             const double up = support_normal[k].dot(fem::node_translation(sys, state.d, cat.cw_support_nodes[k])) -

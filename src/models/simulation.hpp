@@ -14,6 +14,15 @@
 //      and the contact elements' DOFs); the forces are exact low-rank corrections of one base
 //      solve (models/influence.hpp), so no extra full solve is needed per iteration;
 //   3. commit, record.
+//
+// Several contact wires (CatenaryModel::contact_wires, e.g. the two sections of an overlap span,
+// thesis §13.5): every strip is evaluated against every wire, each (strip, wire) pair a contact of
+// its own (own search memory and Hertz approach speed); each contact's nodal forces enter the
+// iteration above, and the pantograph is loaded by their resultant Σ f_w, applied at the point of
+// the strip about which the contacts' moments vanish (cosim::ContactLoad carries one force and one
+// point). A wire that leaves the strip's usable length sideways while in contact is an event
+// (RunResult::events); the run goes on while another wire is over the strip, and stops (incomplete)
+// when none is.
 #pragma once
 
 #include <functional>
@@ -28,6 +37,7 @@
 namespace railcosim::models {
 
 using railcosim::CatenaryRecord;
+using railcosim::ContactEvent;
 using railcosim::PantographRecord;
 using railcosim::SupportRecord;
 
@@ -46,6 +56,7 @@ struct RunStats {
 
 struct RunResult {
     std::vector<PantographRecord> pantographs;
+    std::vector<ContactEvent> events;     // in time order ("left_strip": core/records.hpp)
     std::vector<SupportRecord> supports;  // all contact-wire supports of the model
     CatenaryRecord catenary;             // decimated catenary state (empty if output.catenary_nodes = none)
     RunStats stats;
@@ -64,6 +75,10 @@ double default_time_step(const Case& c);
 double time_step(const Case& c);
 
 // Monolithic: the lumped pantographs solved together with the catenary (the reference solution).
+// `cat` is normally build_catenary's; a model assembled by hand (tests) needs fe, contact_wires,
+// cw_support_nodes with support_s (the start positions must lie between the first and last
+// support), and last_span_end_s unless the case gives simulation.end_position. The lumped
+// pantographs start from equilibrium_head_height(c, ·), i.e. c.catenary's contact-wire height.
 RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
                                   const ProgressFn& progress = {});
 // Co-simulated: the pantographs live on an MB subsystem (in this process or a proxy for another),

@@ -81,18 +81,18 @@ TEST(Catenary, En50318CountsAndLayout) {
         for (std::size_t i = 0; i < 9; ++i)
             EXPECT_NEAR(m.dropper_s[static_cast<std::size_t>(span) * 9 + i], 60.0 * span + c.catenary.droppers.positions[i], 1e-12);
     // Contact-wire radius sqrt(A/π), A = 150 mm².
-    EXPECT_NEAR(m.contact_wire_radius, std::sqrt(150e-6 / std::numbers::pi), 1e-15);
+    EXPECT_NEAR(m.contact_wires.at(0).radius_m, std::sqrt(150e-6 / std::numbers::pi), 1e-15);
     // Mesh: 10 intervals per span per wire (9 droppers), n beams each => 100 n beams per wire.
     const int n = c.catenary.mesh.elements_between_droppers;
     EXPECT_EQ(m.counts.beams, 2 * 10 * 10 * n);
-    EXPECT_EQ(m.contact_wire_chain.size(), static_cast<std::size_t>(100 * n));
+    EXPECT_EQ(m.contact_wires.at(0).beams.size(), static_cast<std::size_t>(100 * n));
     // Bars: 90 droppers + one steady arm per support (absorbing ends: all 11 supports have arms)
     // + the two ties anchoring the contact wire's tension at its ends.
     EXPECT_EQ(m.counts.bars, 90 + 11 + 2);
     // Contact-wire chain: consecutive beams share nodes and run along the track (+x).
-    for (std::size_t k = 0; k + 1 < m.contact_wire_chain.size(); ++k) {
-        const fem::Beam& a = m.fe.beams[static_cast<std::size_t>(m.contact_wire_chain[k])];
-        const fem::Beam& b = m.fe.beams[static_cast<std::size_t>(m.contact_wire_chain[k + 1])];
+    for (std::size_t k = 0; k + 1 < m.contact_wires.at(0).beams.size(); ++k) {
+        const fem::Beam& a = m.fe.beams[static_cast<std::size_t>(m.contact_wires.at(0).beams[k])];
+        const fem::Beam& b = m.fe.beams[static_cast<std::size_t>(m.contact_wires.at(0).beams[k + 1])];
         ASSERT_EQ(a.j, b.i) << k;
         EXPECT_GT(m.fe.nodes[static_cast<std::size_t>(a.j)].p0_W.x(), m.fe.nodes[static_cast<std::size_t>(a.i)].p0_W.x());
     }
@@ -151,7 +151,7 @@ TEST(Catenary, En50318InitialisationResidualsAndDropperTension) {
     EXPECT_LT(max_height_error(m, st, m.cw_dropper_nodes, 5.3), 1e-4);
     EXPECT_LT(max_height_error(m, st, m.cw_support_nodes, 5.3), 1e-4);
     // And the contact wire between droppers is not at 5.3 m (the check above can see a sag).
-    const fem::Beam& mid = m.fe.beams[static_cast<std::size_t>(m.contact_wire_chain[5 * 60 + 30 + 3])];
+    const fem::Beam& mid = m.fe.beams[static_cast<std::size_t>(m.contact_wires.at(0).beams[5 * 60 + 30 + 3])];
     const Vector3d p = m.fe.nodes[static_cast<std::size_t>(mid.i)].p0_W + fem::node_translation(st.sys, st.d, mid.i);
     EXPECT_LT(p.z(), 5.3 - 1e-4);
 }
