@@ -368,6 +368,9 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         }
         const std::size_t nc = pairs.size();
         std::vector<double> F(nc), lo(nc, 0.0), hi(nc), G(nc), strip_force(np);
+        // Bracket of each strip's total force (several wires on the strip, see below).
+        std::vector<double> total_lo(np, 0.0), total_hi(np);
+        for (std::size_t p = 0; p < np; ++p) total_hi[p] = 100.0 * c.pantographs[p].static_force;
         for (std::size_t i = 0; i < nc; ++i) {
             const double fs = c.pantographs[pairs[i].p].static_force;
             F[i] = fs / static_cast<double>(pairs_of[pairs[i].p].size());  // shared equally to begin with
@@ -412,7 +415,13 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
                 } else {
                     // Several wires on the strip: they share one head, so the Jacobian is full,
                     // ∂φ_a/∂F_b = δ_ab + s_a (c_p + G_ab) (s_a the contact law's slope). Newton on
-                    // the block, each force kept in [0, 100 F_static] (a wire below reach carries 0).
+                    // the block, each force kept ≥ 0 (a wire out of reach carries 0). The head's
+                    // height depends on the total S = Σ F_a only, and Σ φ_a increases with S, so
+                    // S is bracketed as the single force above: where Newton's total leaves the
+                    // bracket (a soft pantograph overshoots across the kinks at δ = 0), the forces
+                    // are scaled to the bracket's midpoint instead (shared equally if all are 0).
+                    const double total = strip_force[p];
+                    (phi.sum() < 0.0 ? total_lo[p] : total_hi[p]) = total;
                     Eigen::MatrixXd J(static_cast<Eigen::Index>(m), static_cast<Eigen::Index>(m));
                     for (std::size_t a = 0; a < m; ++a)
                         for (std::size_t b = 0; b < m; ++b)
@@ -420,9 +429,18 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
                                 (a == b ? 1.0 : 0.0) +
                                 slope[static_cast<Eigen::Index>(a)] * (cp + pairs[ids[a]].b.dot(pairs[ids[b]].z));
                     const Eigen::VectorXd step = J.partialPivLu().solve(phi);
+                    double newton_total = 0.0;
                     for (std::size_t a = 0; a < m; ++a) {
                         const std::size_t i = ids[a];
-                        F[i] = std::clamp(F[i] - step[static_cast<Eigen::Index>(a)], 0.0, hi[i]);
+                        F[i] = std::max(F[i] - step[static_cast<Eigen::Index>(a)], 0.0);
+                        newton_total += F[i];
+                    }
+                    // (Not once converged: a last, vanishing Newton step may touch the bracket's end.)
+                    const bool converged_here = phi.cwiseAbs().maxCoeff() < 1e-9 * fs;
+                    if (!converged_here && !(newton_total > total_lo[p] && newton_total < total_hi[p])) {
+                        const double target = 0.5 * (total_lo[p] + total_hi[p]);
+                        for (std::size_t i : ids)
+                            F[i] = newton_total > 0.0 ? F[i] * (target / newton_total) : target / static_cast<double>(m);
                     }
                 }
             }

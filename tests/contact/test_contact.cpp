@@ -271,3 +271,45 @@ TEST(Contact, CommitRemembersElementAndApproachSpeed) {
     WireContact::commit(r, mem);
     EXPECT_NEAR(mem.approach_speed, 0.3, 1e-12);
 }
+
+// A wire beyond the strip's end: no contact (evaluate), but locate() finds where the strip's line,
+// extended, crosses it — λ < 0 beyond end a, > l beyond end b — which is how a wire that left the
+// strip sideways is reported. The memory remembers whether the wire was over and pressed into the strip.
+TEST(Contact, LocateFindsAWireBeyondTheStripEnds) {
+    const WireFixture w = make_wire();
+    const WireContact wc(w.model, w.sys, w.chain, kRadius, penalty(5e4));
+    const VectorXd zero = VectorXd::Zero(w.sys.n);
+    const double pressed = 5.3 - kRadius + 1e-3;  // 1 mm into the wire
+    for (double offset : {0.8, -0.75}) {  // strip centre shifted across: the wire at λ = l/2 − offset
+        const StripState st = strip_at(3.3, pressed, offset);
+        const ContactResult r = wc.evaluate(zero, zero, st, {});
+        EXPECT_FALSE(r.element_found) << offset;
+        EXPECT_EQ(r.force_N, 0.0);
+        const ContactResult l = wc.locate(zero, st, {});
+        ASSERT_TRUE(l.element_found) << offset;
+        EXPECT_NEAR(l.lambda_m, 0.5 * kStripLength - offset, 1e-12) << offset;
+        EXPECT_NEAR((l.p_wire_W - (kP0 + 3.3 * kDir)).norm(), 0.0, 1e-12);
+        EXPECT_NEAR(l.penetration_m, 1e-3, 1e-12);  // geometry only: no force
+        EXPECT_EQ(l.force_N, 0.0);
+        EXPECT_FALSE(l.in_contact);
+    }
+    // Within the strip locate() agrees with evaluate().
+    const StripState on = strip_at(3.3, pressed, 0.25);
+    const ContactResult r = wc.evaluate(zero, zero, on, {});
+    const ContactResult l = wc.locate(zero, on, {});
+    ASSERT_TRUE(r.in_contact);
+    EXPECT_EQ(l.element, r.element);
+    EXPECT_NEAR(l.lambda_m, r.lambda_m, 1e-15);
+    // Past the wire's ends (strip line parallel to nothing it crosses): nowhere.
+    EXPECT_FALSE(wc.locate(zero, strip_at(12.5, pressed), {}).element_found);
+    // Memory: over and pressed into the strip, then off it.
+    ContactMemory mem;
+    WireContact::commit(r, mem);
+    EXPECT_TRUE(mem.was_over_strip);
+    EXPECT_TRUE(mem.was_penetrating);
+    EXPECT_TRUE(mem.was_in_contact);
+    WireContact::commit(wc.evaluate(zero, zero, strip_at(3.3, pressed, 0.8), mem), mem);
+    EXPECT_FALSE(mem.was_over_strip);
+    EXPECT_FALSE(mem.was_penetrating);
+    EXPECT_EQ(mem.last_element, r.element);  // the search still starts where the wire was
+}
