@@ -16,14 +16,19 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <functional>
 #include <limits>
 #include <string>
+#include <unistd.h>
 #include <vector>
 
+#include "app/pipeline.hpp"
 #include "core/case.hpp"
 #include "fem/model.hpp"
 #include "geometry/track.hpp"
+#include "io/results_h5.hpp"
+#include "io/summary.hpp"
 #include "models/catenary.hpp"
 #include "models/simulation.hpp"
 
@@ -286,4 +291,83 @@ TEST(MultiWire, NoWireLeftOnTheStripStopsTheRunWithEvents) {
     EXPECT_LT(r.events[0].lateral_m, 0.0);
     EXPECT_GT(r.events[1].lateral_m, 0.0);
     EXPECT_FALSE(r.pantographs.at(0).time_s.empty());  // the results up to the stop are kept
+}
+
+// The outputs of a run with two wires: summary.json's per-wire shares and its "events", and the
+// per-wire datasets and the /events table of results.h5, as docs/results-format.md describes them.
+TEST(MultiWire, SummaryAndResultsFileCarryTheWiresAndTheEvent) {
+    app::Prepared prep;
+    prep.kase = two_wire_case(3.0, 20.0);
+    prep.kase.analysis.from = 5.0;  // window 5–19 m: B in contact up to 15 m, then off the strip
+    prep.kase.analysis.to = 19.0;
+    prep.track = std::make_unique<geometry::StraightTrack>(0.0);
+    prep.catenary = two_wires(straight(-0.3), kHeight, drawn_away(0.3, 0.9), kHeight);
+    const models::RunResult r = models::run_pantograph_catenary(prep.kase, *prep.track, prep.catenary);
+    ASSERT_TRUE(r.complete) << r.stop_reason;
+    ASSERT_EQ(r.events.size(), 1u);
+    const std::vector<std::vector<double>> filtered{app::filtered_force(prep.kase, r, 0)};
+    const io::Summary s = app::assess(prep, r, filtered);
+    const nlohmann::json j = io::to_json(s);
+    ASSERT_TRUE(j.contains("events"));
+    ASSERT_EQ(j["events"].size(), 1u);
+    EXPECT_EQ(j["events"][0]["kind"], "left_strip");
+    EXPECT_EQ(j["events"][0]["wire"], "B");
+    EXPECT_EQ(j["events"][0]["pantograph"], "pan");
+    EXPECT_DOUBLE_EQ(j["events"][0]["position_m"].get<double>(), r.events[0].position_m);
+    const nlohmann::json& wires = j["pantographs"][0]["wires"];
+    ASSERT_EQ(wires.size(), 2u);
+    EXPECT_EQ(wires[0]["name"], "A");
+    EXPECT_EQ(wires[1]["name"], "B");
+    EXPECT_DOUBLE_EQ(wires[0]["contact_time_percent"].get<double>(), 100.0);
+    // B is in contact from 5 m to 15 m of the 14 m window: 10/14 of the samples.
+    EXPECT_NEAR(wires[1]["contact_time_percent"].get<double>(), 100.0 * 10.0 / 14.0, 0.2);
+    // The means of the raw per-wire forces add up to the mean raw sum over the same samples.
+    const PantographRecord& rec = r.pantographs[0];
+    double mean_sum = 0.0;
+    long samples = 0;
+    for (std::size_t i = 0; i < rec.position_m.size(); ++i)
+        if (rec.position_m[i] >= 5.0 - 1e-9 && rec.position_m[i] <= 19.0 + 1e-9) {
+            mean_sum += rec.force_N[i];
+            ++samples;
+        }
+    mean_sum /= static_cast<double>(samples);
+    EXPECT_NEAR(wires[0]["mean_N"].get<double>() + wires[1]["mean_N"].get<double>(), mean_sum, 0.05);
+    EXPECT_GE(wires[1]["max_N"].get<double>(), 10.0);
+    // A one-wire summary has neither key (single-wire outputs unchanged).
+    io::Summary single = s;
+    single.events.clear();
+    single.pantographs[0].wires.clear();
+    const nlohmann::json js = io::to_json(single);
+    EXPECT_FALSE(js.contains("events"));
+    EXPECT_FALSE(js["pantographs"][0].contains("wires"));
+
+    const std::string dir =
+        (std::filesystem::temp_directory_path() / ("railcosim-multi-wire-" + std::to_string(::getpid()))).string();
+    std::filesystem::create_directories(dir);
+    const std::string path = dir + "/results.h5";
+    io::ResultsH5Input h5;
+    h5.kase = &prep.kase;
+    h5.pantographs = &r.pantographs;
+    h5.filtered_force_N = filtered;
+    h5.supports = &r.supports;
+    h5.catenary = &r.catenary;
+    h5.events = &r.events;
+    h5.complete = r.complete;
+    h5.summary_json = j.dump(2);
+    io::write_results_h5(path, h5);
+    io::Channel ch;
+    ASSERT_TRUE(io::read_channel(path, "pantographs/pan/wires/B/force_raw", ch));
+    EXPECT_EQ(ch.unit, "N");
+    EXPECT_EQ(ch.data, rec.wires[1].force_N);
+    ASSERT_TRUE(io::read_channel(path, "pantographs/pan/wires/B/in_contact", ch));
+    EXPECT_EQ(ch.data.front(), 1.0);
+    EXPECT_EQ(ch.data.back(), 0.0);
+    ASSERT_TRUE(io::read_channel(path, "pantographs/pan/wires/A/contact_point_wire/1", ch));  // y of A
+    EXPECT_NEAR(ch.data.front(), -0.3, 1e-9);
+    ASSERT_TRUE(io::read_channel(path, "events/time", ch));
+    ASSERT_EQ(ch.data.size(), 1u);
+    EXPECT_EQ(ch.data[0], r.events[0].time_s);
+    ASSERT_TRUE(io::read_channel(path, "events/lateral_on_strip", ch));
+    EXPECT_EQ(ch.data[0], r.events[0].lateral_m);
+    std::filesystem::remove_all(dir);
 }
