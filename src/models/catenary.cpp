@@ -634,15 +634,16 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         deviation(node, out.init.max_deviation_supports_m, out.init.max_position_error_m);
 
     out.fe = std::move(fin.fe);
-    out.contact_wire_chain = fin.cw.front().beams;
-    for (const WireMesh& cw : fin.cw) out.section_contact_wires.push_back(cw.beams);
+    // One contact wire per section: "contact_wire" with one section, "section1", "section2", … with several.
+    for (std::size_t r = 0; r < fin.cw.size(); ++r)
+        out.contact_wires.push_back({fin.cw.size() == 1 ? std::string("contact_wire") : fmt::format("section{}", r + 1),
+                                     fin.cw[r].beams, contact_wire_radius(c)});
     out.cw_support_nodes = fin.cw_support_nodes;
     for (int grid : fin.support_grid) out.cw_support_s.push_back(lay.support_s[static_cast<std::size_t>(grid)]);
     out.support_s = lay.support_s;
     out.dropper_bars = fin.dropper_bars;
     out.dropper_s = lay.dropper_s;
     for (int bar : fin.dropper_bars) out.cw_dropper_nodes.push_back(out.fe.bars[static_cast<std::size_t>(bar)].i);
-    out.contact_wire_radius = contact_wire_radius(c);
     out.span_length = c.span_length;
     out.first_span_start_s = 0.0;
     out.last_span_end_s = lay.support_s[static_cast<std::size_t>(c.ends.entry_spans + c.spans)];
