@@ -72,6 +72,10 @@ pantographs:
 contact: { model: penalty, stiffness: "50 kN/m" }   # [A] EN 50318's 50 kN/m; the thesis ch. 13 value is not in the data file
 simulation:
   speed: "300 km/h"                    # [V] §13.5.1
+  # The CX pantograph's first stage is very soft (k1 = 1 N/m); solved together with the catenary
+  # (cosim: none) the run diverges within a few steps (a known defect, see the issue notes), so the
+  # pantograph runs on the multibody engine, co-simulated in this process.
+  cosim: in-process
   start_position: "432 m"              # [A] 6 spans of transient before the window
   end_position: "1400 m"
 analysis:
