@@ -1,20 +1,22 @@
 # LN2 catenary (TGV Atlantique line) with an overlap between two tensioning sections, and the
 # Faiveley CX pantograph at 300 km/h: the overlap study of thesis §13.5.
-# This file: a single pantograph, analysis window of ten spans around the overlap. The other
+# This file (single-overlap.yaml, written by make_cases.py): a single pantograph, ten-span window 756-1296 m (overlap). The other
 # files of this directory: the same line with pairs of pantographs 31, 100, 200 and 400 m apart,
 # and the ten-span window in a normal part of the second section (docs/overlaps.md).
 #
 # Data: ../shared/data/catenaries-and-pantographs.md §2 (thesis Table 13.1) and §4 (CX, thesis
 # Table 12.1). Tags: [V] verified in the thesis, [A] assumption, with its reason.
 schema: railcosim.case/1
-name: LN2 overlap, CX pantograph, 300 km/h, single pantograph, overlap window
+name: LN2 overlap study, CX pantograph, 300 km/h, single, overlap window
 description: "LN2 catenary, two sections with a 3-span overlap, Faiveley CX lumped pantograph, 300 km/h"
 track: { type: straight }
 catenary:
   # [A] 54 m spans (Table 13.1: 45–54 m; the longest, to take the 8 droppers 6.75 m apart of the
-  # table) and 37 modelled spans: section 1 and section 2 of 22 spans each (1188 m, within the
-  # 1.2 km of the data file), sharing a 3-span overlap at 918–1080 m.
-  spans: 37
+  # table) and 43 modelled spans (2322 m): sections of 22 spans (1188 m, within the 1.2 km of the
+  # data file) sharing 3-span overlaps; the studied overlap, sections 1–2, is at 918–1080 m (a
+  # second one, sections 2–3, at 1944–2106 m, lies beyond the windows). The second section's
+  # regular spans 24–33 (1242–1782 m) give the normal-section window.
+  spans: 43
   span_length: "54 m"
   contact_wire_height: "5.08 m"        # [V] Table 13.1
   encumbrance: "1.4 m"                 # [V] Table 13.1
@@ -76,8 +78,8 @@ simulation:
   # (cosim: none) the run diverges within a few steps (a known defect, see the issue notes), so the
   # pantograph runs on the multibody engine, co-simulated in this process.
   cosim: in-process
-  start_position: "432 m"              # [A] 6 spans of transient before the window
-  end_position: "1400 m"
+  start_position: "432 m"              # [A] 6 spans of transient before the window (make_cases.py)
+  end_position: "1350 m"
 analysis:
   # [V] §13.5.1: ten-span windows; this one holds the overlap (918–1080 m) with 3 spans before and 4 after.
   window: { from: "756 m", to: "1296 m" }

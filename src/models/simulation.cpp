@@ -409,6 +409,11 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
                     // less penetration), so keep a bracket and fall back to bisection where Newton
                     // leaves it (the kink at δ = 0).
                     const std::size_t i = ids[0];
+                    // Converged (the loop stops below): keep F. An update here would be a vanishing
+                    // Newton step, or, where the bracket has closed on F, a jump to its midpoint
+                    // that left the start force far from the head's equilibrium (1.9 MN of
+                    // penetration force with the CX pantograph's 1 N/m first stage on LN2).
+                    if (std::abs(phi[0]) < 1e-9 * fs) continue;
                     (phi[0] < 0.0 ? lo[i] : hi[i]) = F[i];
                     const double newton = F[i] - phi[0] / (1.0 + slope[0] * (cp + G[i]));
                     F[i] = newton > lo[i] && newton < hi[i] ? newton : 0.5 * (lo[i] + hi[i]);
