@@ -1,4 +1,4 @@
-# LN2 catenary (TGV Atlantique line) with an overlap between two tensioning sections, and the
+# LN2 catenary (TGV Atlantique line) in tensioning sections with overlaps, and the
 # Faiveley CX pantograph at 300 km/h: the overlap study of thesis §13.5.
 # This file (double-31m-normal.yaml, written by make_cases.py): two pantographs 31 m apart, ten-span window 1242-1782 m (normal). The other
 # files of this directory: the same line with pairs of pantographs 31, 100, 200 and 400 m apart,
@@ -8,7 +8,7 @@
 # Table 12.1). Tags: [V] verified in the thesis, [A] assumption, with its reason.
 schema: railcosim.case/1
 name: LN2 overlap study, CX pantograph, 300 km/h, double-31m, normal window
-description: "LN2 catenary, two sections with a 3-span overlap, Faiveley CX lumped pantograph, 300 km/h"
+description: "LN2 catenary, sections with 3-span overlaps, Faiveley CX lumped pantograph, 300 km/h"
 track: { type: straight }
 catenary:
   # [A] 54 m spans (Table 13.1: 45–54 m; the longest, to take the 8 droppers 6.75 m apart of the

@@ -8,6 +8,13 @@
 # assumed one of the same kind, given as a CSV table (track.csv), and the rules are Table 16.1's
 # catenary B staggers with span lengths in the 52–60 m of Table 16.2.
 # Tags: [V] verified in the thesis, [S] secondary public reproduction, [A] assumption, with reason.
+#
+# `railcosim check` flags this layout, and that is the point of the check. At the inner supports
+# of the 6000 m curve the 7000 m row's (+240, −50) mm leaves the steady arm about 20 N of lateral
+# force, so it stands at about 69°, a stiff spot (thesis §16.6.2; limits quoted there: ≥ 80 N,
+# ≤ 20°). By hand: the curve's pull T·L/R = 20 kN × 56 m / 6000 m ≈ 187 N against the stagger's
+# 2T(0.24 + 0.05)/L ≈ 207 N. Table 16.1's rows carry no such requisite. `check --supports` lists
+# every arm.
 schema: railcosim.case/1
 name: Two curves and a straight, layout by rules, two sections
 description: "Operating-network catenary (thesis Table 16.2) on a line with a 6000 m left curve and a 2500 m right curve, masts and staggers from rules, two sections"

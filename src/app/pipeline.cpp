@@ -71,19 +71,18 @@ namespace {
 void check_positions_on_layout(const Case& c, const models::CatenaryModel& cat) {
     const double begin = cat.support_s.front(), end = cat.support_s.back(), modelled_end = cat.last_span_end_s;
     const SimulationConfig& s = c.simulation;
-    const SourceRef& src = c.catenary.layout.source;
-    auto fail = [&](const std::string& key, const std::string& what) {
-        throw InputError(src.file, src.line, key, what + fmt::format(" (the layout rules laid the spans from {:.1f} m "
+    auto fail = [&](const SourceRef& at, const std::string& what) {
+        throw InputError(at.file, at.line, at.key, what + fmt::format(" (the layout rules laid the spans from {:.1f} m "
                                                                      "to {:.1f} m, modelled spans end at {:.1f} m)",
                                                                      begin, end, modelled_end));
     };
     if (s.start_position < begin || s.start_position >= (s.end_position != 0.0 ? end : modelled_end))
-        fail("simulation.start_position", fmt::format("{:.1f} m is outside the catenary", s.start_position));
+        fail(s.start_source, fmt::format("{:.1f} m is outside the catenary", s.start_position));
     if (s.end_position != 0.0 && s.end_position > end)
-        fail("simulation.end_position", fmt::format("{:.1f} m is beyond the end of the catenary", s.end_position));
+        fail(s.end_source, fmt::format("{:.1f} m is beyond the end of the catenary", s.end_position));
     if (c.analysis.first_span == 0 && (c.analysis.from < 0.0 || c.analysis.to > modelled_end))
-        fail("analysis.window", fmt::format("{:.1f}–{:.1f} m is not inside the modelled spans", c.analysis.from,
-                                            c.analysis.to));
+        fail(c.analysis.window_source,
+             fmt::format("{:.1f}–{:.1f} m is not inside the modelled spans", c.analysis.from, c.analysis.to));
 }
 
 }  // namespace
@@ -189,12 +188,13 @@ io::Summary assess(const Prepared& prep, const models::RunResult& r, const std::
 }
 
 std::string supports_table(const Prepared& p) {
-    std::string out = "support  s (m)     radius (m)  stagger (mm)  mast   lateral force (N)  vertical force (N)  "
+    // One row per steady arm (anchors and pinned wire ends have none); in overlaps two sections'
+    // arms share a mast.
+    std::string out = "s (m)     section  radius (m)  stagger (mm)  mast   lateral force (N)  vertical force (N)  "
                       "arm angle (deg)  arm\n";
-    int k = 0;
     for (const models::SteadyArmInfo& a : p.catenary.steady_arms) {
-        out += fmt::format("{:7d}  {:8.2f}  {:>10}  {:12.1f}  {:5}  {:17.1f}  {:18.1f}  {:15.1f}  {}{}\n", k++, a.s_m,
-                           std::isinf(a.radius_m) ? std::string("inf") : fmt::format("{:.0f}", a.radius_m),
+        out += fmt::format("{:8.2f}  {:7d}  {:>10}  {:12.1f}  {:5}  {:17.1f}  {:18.1f}  {:15.1f}  {}{}\n", a.s_m,
+                           a.section + 1, std::isinf(a.radius_m) ? std::string("inf") : fmt::format("{:.0f}", a.radius_m),
                            a.stagger_m * 1e3, a.mast_left ? "left" : "right", a.lateral_force_N, a.vertical_force_N,
                            a.angle_deg, a.pull_off ? "pull-off" : "push-off", a.end ? " (wire end)" : "");
     }

@@ -29,7 +29,9 @@ struct TrackSegmentConfig {
     // arc: its radius; clothoid: the radius at its END (it starts from the previous segment's
     // curvature); 0 = infinite (straight). Key "radius" (arc) or "radius_end" (clothoid).
     double radius = 0.0;
-    std::string direction = "left";  // which way the curve turns, seen in the direction of travel
+    // Which way the curve turns, seen in the direction of travel. Not given: for a straight or a
+    // clothoid to a straight, the previous segment's (its cross level ramps out of that curve), else left.
+    std::string direction = "left";
     // Cross level at the END of the segment (keys "cross_level" for arc/straight, "cross_level_end"
     // for clothoid): height of the outer rail of the curve (the right rail of a left curve) over
     // the inner one, m; it ramps linearly from the previous end value.
@@ -123,9 +125,9 @@ struct MeshConfig {
 
 // One row of the catenary layout rules against curve radius (thesis §16.3.1, Table 16.1).
 struct LayoutRuleConfig {
-    double radius = 0.0;     // m; 0 = infinite (straight track). The row is the design for curves as
-                             // tight as this radius: it covers the radii above the next smaller row's,
-                             // up to and including its own. A radius tighter than every row is an error.
+    double radius = 0.0;     // m; 0 = infinite (straight track). The largest radius the row covers:
+                             // it covers the radii above the next smaller row's, up to and including
+                             // its own. A radius tighter than every row is an error.
     double max_span = 0.0;   // m, l_max
     double b1 = 0.0, b2 = 0.0;  // m, stagger at alternate supports (b1 at the even ones, counted from
                                 // the first support of the model), + towards the OUTSIDE of the curve;
@@ -157,12 +159,13 @@ struct LayoutConfig {
 // support each wire is a further `anchor_offset` away from the track centre. Interior section ends
 // (the anchors in overlaps) are pinned; the line's two ends take catenary.ends.
 struct SectionsConfig {
-    int spans_per_section = 0;  // spans of each section, its overlaps included; 0 = one section
-    int overlap_spans = 3;
+    int spans_per_section = 0;  // spans of each section, its overlaps included; 0 = one section; ≥ 2·overlap_spans
+    int overlap_spans = 3;      // ≥ 2
     double rise = 0.5;          // m, out-of-running contact wire above the working height at its anchor
     double separation = 0.2;    // m, lateral distance of the two contact wires in the overlap
     double anchor_offset = 0.5; // m, further lateral offset of a wire at its anchor support
-    double max_section_length = 1500.0;  // m, longest section allowed (thesis §13.2: at most 1.5 km)
+    double max_section_length = 1500.0;  // m, longest section allowed with sections (thesis §13.2: at most 1.5 km);
+                                         // not a case key
     SourceRef source;
 };
 
@@ -229,6 +232,7 @@ struct SimulationConfig {
     // memory. The command line's --cosim overrides it.
     std::string cosim = "none";
     double mb_relative_tolerance = 1e-8;  // CVODE relative tolerance of the MB side (docs/mbs.md)
+    SourceRef start_source, end_source;   // where start_position / end_position were given (or the block)
 };
 
 struct AnalysisConfig {
@@ -241,6 +245,7 @@ struct AnalysisConfig {
     int filter_order = 4;           // Butterworth order of each pass (applied forwards and backwards)
     std::string supply = "AC";      // EN 50367 mean force target: "AC", "DC3kV", "DC1.5kV"
     double max_uplift_limit = 0.12; // m, EN 50367 design-specific uplift limit at steady arms
+    SourceRef window_source;        // where the window was given (or the block)
 };
 
 struct OutputConfig {

@@ -323,7 +323,7 @@ double radius_value(const Ctx& ctx, const Field& f) {
     return r;
 }
 
-TrackSegmentConfig read_segment(const Ctx& ctx, const Field& f, double gauge) {
+TrackSegmentConfig read_segment(const Ctx& ctx, const Field& f, double gauge, const std::string& previous_direction) {
     Map m(ctx, f, {"type", "length", "radius", "radius_end", "direction", "cross_level", "cross_level_end", "grade",
                    "grade_end"});
     TrackSegmentConfig g;
@@ -342,7 +342,10 @@ TrackSegmentConfig read_segment(const Ctx& ctx, const Field& f, double gauge) {
         const Field* x = r ? r : re;
         ctx.fail(x->line(), x->path, "a straight segment has no radius");
     }
+    // direction: given, or for a straight or a clothoid ending straight (a cant ramp out of a
+    // curve) the previous segment's, so its cross level keeps the curve's sign; else left.
     if (const Field* x = m.find("direction")) g.direction = choice(ctx, *x, {"left", "right"});
+    else if ((g.type == "straight" || g.radius == 0.0) && !previous_direction.empty()) g.direction = previous_direction;
     const Field* cl = m.find("cross_level");
     const Field* cle = m.find("cross_level_end");
     if (cl && cle) ctx.fail(cle->line(), cle->path, "give cross_level or cross_level_end, not both");
@@ -381,7 +384,8 @@ void read_track(const Ctx& ctx, const Field& f, TrackConfig& t) {
         const Field& sf = m.require("segments", "a list of straight, clothoid and arc segments");
         const auto items = sequence(ctx, sf, "a list of segments, each a map with type and length");
         if (items.empty()) ctx.fail(sf.line(), sf.path, "needs at least one segment");
-        for (const Field& it : items) t.segments.push_back(read_segment(ctx, it, t.gauge));
+        for (const Field& it : items)
+            t.segments.push_back(read_segment(ctx, it, t.gauge, t.segments.empty() ? "" : t.segments.back().direction));
     }
     if (t.type == "table") {
         const Field& tf = m.require("table", "the CSV file of the track data, relative to the case file");
@@ -402,8 +406,10 @@ void read_layout(const Ctx& ctx, const Field& f, LayoutConfig& l) {
         for (const Field& row : rows) {
             Map r(ctx, row, {"radius", "max_span", "b1", "b2"});
             LayoutRuleConfig rule;
-            rule.radius = radius_value(ctx, r.require("radius", "the smallest radius the row applies to, or inf"));
-            rule.max_span = positive(ctx, r.require("max_span"), dim::length);
+            rule.radius = radius_value(ctx, r.require("radius", "the largest radius the row covers, or inf"));
+            const Field& ms = r.require("max_span");
+            rule.max_span = positive(ctx, ms, dim::length);
+            check(ctx, ms, rule.max_span >= 10.0, "a span must be at least 10 m");
             for (auto [key, out] : {std::pair{"b1", &rule.b1}, std::pair{"b2", &rule.b2}}) {
                 const Field& b = r.require(key, "stagger, + towards the outside of the curve");
                 *out = quantity(ctx, b, dim::length);
@@ -415,7 +421,12 @@ void read_layout(const Ctx& ctx, const Field& f, LayoutConfig& l) {
             l.rules.push_back(rule);
         }
     }
-    opt_positive(ctx, m, "span_step", dim::length, l.span_step);
+    if (const Field* x = m.find("span_step")) {
+        l.span_step = positive(ctx, *x, dim::length);
+        for (const LayoutRuleConfig& r : l.rules)
+            check(ctx, *x, l.span_step <= r.max_span,
+                  "must not exceed any rule's max_span (the smallest is " + num(r.max_span) + " m)");
+    }
     if (const Field* x = m.find("masts")) l.masts = choice(ctx, *x, {"outside", "left", "right"});
 }
 
@@ -540,10 +551,15 @@ void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
         SectionsConfig& sc = c.sections;
         sc.source = SourceRef{ctx.file, sm.line(), sm.path()};
         const Field& per = sm.require("spans_per_section", "spans of each section, its overlaps included");
-        sc.spans_per_section = static_cast<int>(integer(ctx, per, 2, 1000));
-        if (const Field* o = sm.find("overlap_spans")) sc.overlap_spans = static_cast<int>(integer(ctx, *o, 1, 9));
-        check(ctx, per, sc.spans_per_section > sc.overlap_spans,
-              "a section must be longer than its overlap (overlap_spans " + std::to_string(sc.overlap_spans) + ")");
+        sc.spans_per_section = static_cast<int>(integer(ctx, per, 4, 1000));
+        // At least 2 overlap spans: with one, no support holds both wires at working height and the
+        // pantograph would meet the incoming wire half a rise up. At least two overlaps' worth of
+        // spans per section: otherwise a section's incoming and outgoing overlaps would share
+        // supports (three wires at a mast).
+        if (const Field* o = sm.find("overlap_spans")) sc.overlap_spans = static_cast<int>(integer(ctx, *o, 2, 9));
+        check(ctx, per, sc.spans_per_section >= 2 * sc.overlap_spans,
+              "a section must hold its two overlaps: at least 2 x overlap_spans = " +
+                  std::to_string(2 * sc.overlap_spans) + " spans");
         opt_positive(ctx, sm, "rise", dim::length, sc.rise);
         opt_non_negative(ctx, sm, "separation", dim::length, sc.separation);
         opt_non_negative(ctx, sm, "anchor_offset", dim::length, sc.anchor_offset);
@@ -687,6 +703,9 @@ void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const 
     const double begin = -cat.ends.entry_spans * L, modelled_end = cat.spans * L,
                  end = (cat.spans + cat.ends.exit_spans) * L;
     const Field* st = m.find("start_position");
+    s.start_source = SourceRef{ctx.file, st ? st->line() : m.line(), m.child("start_position")};
+    s.end_source = SourceRef{ctx.file, m.find("end_position") ? m.find("end_position")->line() : m.line(),
+                             m.child("end_position")};
     if (st) {
         s.start_position = quantity(ctx, *st, dim::length);
         check(ctx, *st, s.start_position >= begin && s.start_position < end,
@@ -723,7 +742,9 @@ void read_analysis(const Ctx& ctx, const Field& f, AnalysisConfig& a, const Cate
     Map m(ctx, f, {"window", "filter", "supply", "max_uplift_limit"});
     a.first_span = 1;
     a.last_span = cat.spans;
+    a.window_source = SourceRef{ctx.file, m.line(), m.child("window")};
     if (const Field* x = m.find("window")) {
+        a.window_source.line = x->line();
         Map w(ctx, *x, {"spans", "from", "to"});
         const Field* sp = w.find("spans");
         const Field* from = w.find("from");

@@ -106,39 +106,61 @@ constexpr double kStraightRadius = std::numeric_limits<double>::infinity();
 
 double radius_of(double curvature) { return curvature == 0.0 ? kStraightRadius : 1.0 / std::abs(curvature); }
 
+double row_radius(const LayoutRuleConfig& r) { return r.radius == 0.0 ? kStraightRadius : r.radius; }
+
 // The layout rule for a track radius R: the row with the smallest radius not below R. A row of
-// Table 16.1 is the design for curves as tight as its radius, and covers the radii from the next
-// smaller row (exclusive) up to its own; the straight row (radius ∞) covers everything above the
-// largest finite row. So a (b1, b2) designed for 4000 m is not used at 6000 m, where the smaller
-// curvature would leave the reduced inner stagger with little lateral force on its steady arm.
+// Table 16.1 covers the radii from the next smaller row (exclusive) up to its own; the straight
+// row (radius ∞) covers everything above the largest finite row. So the (b1, b2) of a 4000 m row
+// is not used at 6000 m, where the smaller curvature would leave the reduced inner stagger with
+// less lateral force on its steady arm (thesis §16.6.2: the (+200, 0) mm stagger "on the curved
+// portion" of the 4000 m curve, not on its transition).
 const LayoutRuleConfig& rule_for(const LayoutConfig& lay, double R, double s) {
     const LayoutRuleConfig* best = nullptr;
-    auto row_radius = [](const LayoutRuleConfig& r) { return r.radius == 0.0 ? kStraightRadius : r.radius; };
+    double tightest = kStraightRadius;
     for (const LayoutRuleConfig& r : lay.rules) {
         // 1e-9 relative: an arc of exactly the row's radius comes back from 1/κ with round-off.
         if (row_radius(r) >= R * (1.0 - 1e-9) && (!best || row_radius(r) < row_radius(*best))) best = &r;
+        tightest = std::min(tightest, row_radius(r));
     }
-    double tightest = kStraightRadius;  // a radius below every row's is not covered: shorter spans, a new row
-    for (const LayoutRuleConfig& r : lay.rules) tightest = std::min(tightest, row_radius(r));
-    if (!best || R < tightest * (1.0 - 1e-9))
-        throw InputError(lay.source.file, lay.source.line, lay.source.key + ".rules",
-                         std::isinf(R) ? fmt::format("no layout rule covers straight track (at s = {:.1f} m): add a row "
-                                                     "with radius: inf", s)
-                                       : fmt::format("no layout rule covers the track radius {:.0f} m at s = {:.1f} m: "
-                                                     "add a row with a radius of at most {:.0f} m (each row covers the "
-                                                     "radii above the next smaller row up to its own)", R, s, R));
+    auto fail = [&](const std::string& what) {
+        throw InputError(lay.source.file, lay.source.line, lay.source.key + ".rules", what);
+    };
+    if (std::isinf(R) && !best)
+        fail(fmt::format("no layout rule covers straight track (at s = {:.1f} m): add a row with radius: inf", s));
+    if (!best)  // above every finite row, and no straight row
+        fail(fmt::format("no layout rule covers the track radius {:.0f} m at s = {:.1f} m: add a row with a radius of "
+                         "at least {:.0f} m, or inf (each row covers the radii above the next smaller row up to its own)",
+                         R, s, R));
+    if (R < tightest * (1.0 - 1e-9))  // a radius tighter than every row: shorter spans, a new row
+        fail(fmt::format("no layout rule covers the track radius {:.0f} m at s = {:.1f} m, tighter than the tightest "
+                         "row ({:.0f} m): add a row with a radius of at most {:.0f} m", R, s, tightest, R));
     return *best;
 }
 
-// Span starting at s (direction +1) or ending at s (direction −1) from the layout rules: as long as
-// the rule allows at the tightest radius along the span, rounded down to span_step.
+// The longest span the rules allow at radius R: the max_span of its row and of the next tighter
+// row, whichever is shorter. The stagger of a row serves the radii above the next row, but its
+// span must not be taken into a tighter curve than its own: the chord's mid-span offset l²/8R
+// grows as R falls (e.g. Table 16.1 catenary A: 80 m at 2000 m, 67 m at 1000 m; a 1100 m curve
+// takes 67 m).
+double max_span_at(const LayoutConfig& lay, double R, double s) {
+    double l = rule_for(lay, R, s).max_span;
+    const LayoutRuleConfig* tighter = nullptr;  // the largest row not above R
+    for (const LayoutRuleConfig& r : lay.rules)
+        if (row_radius(r) <= R * (1.0 + 1e-9) && (!tighter || row_radius(r) > row_radius(*tighter))) tighter = &r;
+    if (tighter) l = std::min(l, tighter->max_span);
+    return l;
+}
+
+// Span starting at s (direction +1) or ending at s (direction −1) from the layout rules: the
+// shortest span any radius along it allows (sampled every ≤ 1 m; rows need not shorten steadily
+// with the radius), rounded down to span_step (the loader keeps span_step ≤ every max_span).
 double span_from_rules(const LayoutConfig& lay, const geometry::TrackGeometry& track, double s, int direction) {
-    double l = rule_for(lay, radius_of(track.frame(s).curvature), s).max_span;
-    for (int it = 0; it < 10; ++it) {  // l only decreases: the tightest radius over a shorter span is not tighter
-        double R = kStraightRadius;
-        const int n = std::max(2, static_cast<int>(std::ceil(l)));  // radius sampled every ≤ 1 m
-        for (int i = 0; i <= n; ++i) R = std::min(R, radius_of(track.frame(s + direction * l * i / n).curvature));
-        const double l_new = rule_for(lay, R, s).max_span;
+    double l = max_span_at(lay, radius_of(track.frame(s).curvature), s);
+    for (int it = 0; it < 20; ++it) {  // l only decreases, so the sampled stretch only shrinks
+        const int n = std::max(2, static_cast<int>(std::ceil(l)));
+        double l_new = l;
+        for (int i = 0; i <= n; ++i)
+            l_new = std::min(l_new, max_span_at(lay, radius_of(track.frame(s + direction * l * i / n).curvature), s));
         if (l_new >= l) break;
         l = l_new;
     }
@@ -184,6 +206,13 @@ std::vector<double> support_positions(const CatenaryConfig& c, const geometry::T
 std::vector<std::pair<int, int>> section_ranges(const CatenaryConfig& c, int total) {
     const SectionsConfig& sc = c.sections;
     if (sc.spans_per_section <= 0 || sc.spans_per_section >= total) return {{0, total}};
+    // The loader keeps spans_per_section ≥ 2·overlap_spans ≥ 4; a hand-made config must too, or
+    // the sections would not advance (or would overlap three at a time).
+    if (sc.overlap_spans < 2 || sc.spans_per_section < 2 * sc.overlap_spans)
+        throw InputError(sc.source.file, sc.source.line, sc.source.key + ".spans_per_section",
+                         fmt::format("sections of {} spans cannot hold two overlaps of {} spans (at least 2 overlap "
+                                     "spans, and spans_per_section ≥ 2 × overlap_spans)",
+                                     sc.spans_per_section, sc.overlap_spans));
     std::vector<std::pair<int, int>> out;
     for (int a = 0;; a += sc.spans_per_section - sc.overlap_spans) {
         const int b = std::min(total, a + sc.spans_per_section);
@@ -236,12 +265,10 @@ Layout make_layout(const CatenaryConfig& c, const geometry::TrackGeometry& track
         run.last_support = ranges[r].second;
         const double length = lay.support_s[static_cast<std::size_t>(run.last_support)] -
                               lay.support_s[static_cast<std::size_t>(run.first_support)];
-        if (length > sc.max_section_length + 1e-6)
-            throw InputError(sc.source.file.empty() ? c.source.file : sc.source.file,
-                             sc.source.file.empty() ? c.source.line : sc.source.line,
-                             sc.source.file.empty() ? c.source.key + ".sections" : sc.source.key + ".spans_per_section",
+        if (sc.spans_per_section > 0 && length > sc.max_section_length + 1e-6)
+            throw InputError(sc.source.file, sc.source.line, sc.source.key + ".spans_per_section",
                              fmt::format("section {} is {:.1f} m long, more than {:.0f} m (the wires of one section "
-                                         "are at most 1.5 km long, thesis §13.2): divide the catenary into sections",
+                                         "are at most 1.5 km long, thesis §13.2): use fewer spans per section",
                                          r + 1, length, sc.max_section_length));
         const bool has_prev = r > 0, has_next = r + 1 < ranges.size();
         const int N = sc.overlap_spans, m = N / 2;
@@ -413,8 +440,9 @@ std::vector<SteadyArmInfo> add_supports(const CatenaryConfig& c, const Layout& l
         const Eigen::Vector3d need = cw_reaction[k] - along - 0.5 * c.steady_arm.mass * fe.gravity_W;
         const double T = need.norm();
         if (T < 1e-6)
-            throw NumericalError(fmt::format("steady arm at support {} carries no force, so it would not hold the contact "
-                                             "wire; give the contact wire a stagger or a pre-sag", k));
+            throw NumericalError(fmt::format("steady arm at s = {:.2f} m (support {} of the grid, section {}) carries no "
+                                             "force, so it would not hold the contact wire; give the contact wire a "
+                                             "stagger or a pre-sag", lay.support_s[grid], grid, b.support_run[k] + 1));
         const Eigen::Vector3d e = need / T;
         const Eigen::Vector3d lateral_W = Eigen::Vector3d::UnitZ().cross(t).normalized();  // horizontal, left
         const Eigen::Vector3d to_mast_W = lay.mast_left[grid] ? lateral_W : Eigen::Vector3d(-lateral_W);
@@ -552,7 +580,7 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         sys = fem::assemble(b.fe);
         const fem::FactorisedSpd K(sys.K);
         if (iter == 1) {
-            // Exact Jacobian J_ij = ∂r_i/∂T0_j = ζ·(K⁻¹ h_j) at node i: one multi-right-hand-side solve.
+            // Exact Jacobian J_ij = ∂r_i/∂T0_j = z·(K⁻¹ h_j) at node i: one multi-right-hand-side solve.
             Eigen::MatrixXd H = Eigen::MatrixXd::Zero(sys.n, nd);
             prestress_load(b, sys, T0, 0, &H);
             const Eigen::MatrixXd W = K.solve(H);

@@ -499,6 +499,8 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     // Static vertical position of each support, for the uplift.
     std::vector<Eigen::Vector3d> support_normal;
     std::vector<double> support_static;
+    RAILCOSIM_CHECK(cat.cw_support_s.size() == cat.cw_support_nodes.size(),
+                    "catenary model: cw_support_s needs one track position per cw_support_nodes entry");
     for (std::size_t k = 0; k < cat.cw_support_nodes.size(); ++k) {
         support_normal.push_back(track.frame(cat.cw_support_s[k]).normal());
         // Uplift is measured from the static position without pantographs (EN 50318: from the static

@@ -76,8 +76,8 @@ double time_step(const Case& c);
 
 // Monolithic: the lumped pantographs solved together with the catenary (the reference solution).
 // `cat` is normally build_catenary's; a model assembled by hand (tests) needs fe, contact_wires,
-// cw_support_nodes with support_s (the start positions must lie between the first and last
-// support), and last_span_end_s unless the case gives simulation.end_position. The lumped
+// cw_support_nodes with cw_support_s (one track position per node) and support_s (the start
+// positions must lie between the first and last support), and last_span_end_s unless the case gives simulation.end_position. The lumped
 // pantographs start from equilibrium_head_height(c, ·), i.e. c.catenary's contact-wire height.
 RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
                                   const ProgressFn& progress = {});

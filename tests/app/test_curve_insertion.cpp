@@ -36,7 +36,7 @@ struct Arm {
     bool pull_off;
 };
 
-// `railcosim check --supports` table: support, s, radius, stagger (mm), mast, lateral, vertical, angle, arm.
+// `railcosim check --supports` table: s, section, radius, stagger (mm), mast, lateral, vertical, angle, arm.
 std::vector<Arm> steady_arms(const std::string& case_path) {
     const auto r = run_cli("check --supports " + case_path);
     EXPECT_EQ(r.status, 0) << r.err;
@@ -45,14 +45,14 @@ std::vector<Arm> steady_arms(const std::string& case_path) {
     std::string line;
     bool table = false;
     while (std::getline(in, line)) {
-        if (line.rfind("support", 0) == 0 && line.find("arm angle") != std::string::npos) { table = true; continue; }
+        if (line.rfind("s (m)", 0) == 0 && line.find("arm angle") != std::string::npos) { table = true; continue; }
         if (!table) continue;
         std::istringstream f(line);
-        int k = 0;
+        int section = 0;
         std::string radius, mast, kind;
         Arm a{};
         double vertical = 0.0;
-        if (!(f >> k >> a.s_m >> radius >> a.stagger_m >> mast >> a.lateral_N >> vertical >> a.angle_deg >> kind)) continue;
+        if (!(f >> a.s_m >> section >> radius >> a.stagger_m >> mast >> a.lateral_N >> vertical >> a.angle_deg >> kind)) continue;
         a.stagger_m *= 1e-3;
         a.pull_off = kind == "pull-off";
         arms.push_back(a);
@@ -124,8 +124,9 @@ TEST(CurveInsertion, FourThousandMetreCurveDegradesAndTheStaggerChangeRestoresTh
     // the run, the contact is at the wire's design offset (the strip is centred on the track
     // centreline and tilts with the cant, so the offsets compare directly), up to the sideways swing
     // of the hinged steady arm as the pantograph lifts the wire: an arm at angle θ to the horizontal
-    // moves the wire end by about uplift·tan θ across the track (61° at the inner offsets: 35 mm
-    // for 60 mm of uplift), plus 10 mm for the strip's own motion.
+    // moves the wire end by up to uplift·tan θ across the track (61° at the inner offsets: up to
+    // 0.11 m for 60 mm of uplift; 35 mm was seen), plus 10 mm for the strip's own motion. A stagger
+    // of the wrong side (0.4 m off) still fails.
     const double uplift = c["max_uplift_at_support_m"].get<double>();
     const auto e = run_cli("export " + base + "/r4000 --channels pantographs/benchmark/position,"
                            "pantographs/benchmark/lateral_on_strip,pantographs/benchmark/force_raw -o " + base + "/lat.csv");

@@ -1,5 +1,5 @@
-// The LN2 overlap (thesis §13.5; examples/ln2-overlap/single-overlap.yaml): two tensioning sections
-// sharing a three-span overlap at 918–1080 m, the Faiveley CX pantograph at 300 km/h, run through
+// The LN2 overlap (thesis §13.5; examples/ln2-overlap/single-overlap.yaml): tensioning sections
+// with three-span overlaps, the one studied (sections 1–2) at 918–1080 m, the Faiveley CX pantograph at 300 km/h, run through
 // the overlap (850–1150 m; the example runs 432–1350 m).
 //
 //  * Two simultaneous contacts on the strip through the transition, and their sum is the strip's
@@ -113,9 +113,10 @@ TEST(Ln2Overlap, TwoContactsOnTheStripThroughTheOverlapAndTheMonolithicRunAgrees
     EXPECT_LT(first2, overlap_to);
     EXPECT_LE(worst_sum, 1e-9 * 300.0);
     const auto sc = nlohmann::json::parse(slurp(base + "/cosim/summary.json"));
-    ASSERT_EQ(sc["pantographs"][0]["wires"].size(), 2u);
+    ASSERT_EQ(sc["pantographs"][0]["wires"].size(), 3u);  // sections 1–3; the run does not reach section 3
     EXPECT_EQ(sc["pantographs"][0]["wires"][0]["name"], "section1");
     EXPECT_EQ(sc["pantographs"][0]["wires"][1]["name"], "section2");
+    EXPECT_EQ(sc["pantographs"][0]["wires"][2]["contact_time_percent"].get<double>(), 0.0);
 
     // Monolithic against co-simulated: the start force is the pantograph's (not meganewtons), and
     // the window's statistics agree within 2 % (two integrators of the same lumped pantograph).

@@ -432,3 +432,58 @@ TEST(FemSolversHht, SecondOrderAndHighFrequencyDissipation) {
     EXPECT_LT(std::abs(run_hht(o, k, m, dt, 50, -0.1)), 0.2);
     EXPECT_GT(std::abs(run_hht(o, k, m, dt, 50, 0.0)) + std::abs(run_hht(o, k, m, dt, 51, 0.0)), 0.5);
 }
+
+// A spring-damper with its own axes (SpringDamper::R_WS, used for the absorbing wire ends on
+// curved track): the translational blocks are R diag(k) Rᵀ (and the same for c), to ground and
+// between two nodes, symmetric, and identical to the world-axes form when R = I.
+TEST(FemSpringDamper, RotatedAxesGiveRDiagRTBlocks) {
+    const double a = 0.7, b = -0.3;
+    const Eigen::Matrix3d R = (Eigen::AngleAxisd(a, Vector3d::UnitZ()) * Eigen::AngleAxisd(b, Vector3d::UnitX())).matrix();
+    const Vector3d k(1e3, 2e4, 5e5), c(3.0, 40.0, 0.0);
+    const Eigen::Matrix3d K_expected = R * k.asDiagonal() * R.transpose();
+    const Eigen::Matrix3d C_expected = R * c.asDiagonal() * R.transpose();
+    auto block = [](const SparseMatrix& A, const FeSystem& sys, int ni, int nj) {
+        const MatrixXd D(A);
+        Eigen::Matrix3d out;
+        for (int r = 0; r < 3; ++r)
+            for (int q = 0; q < 3; ++q) out(r, q) = D(sys.free_dof(ni, r), sys.free_dof(nj, q));
+        return out;
+    };
+    {  // to ground
+        FeModel m;
+        m.add_node(Vector3d::Zero());
+        SpringDamper s;
+        s.i = 0;
+        for (int i = 0; i < 3; ++i) { s.stiffness[static_cast<std::size_t>(i)] = k[i]; s.damping[static_cast<std::size_t>(i)] = c[i]; }
+        s.R_WS = R;
+        m.springs.push_back(s);
+        m.masses.push_back({0, 1.0});
+        const FeSystem sys = assemble(m);
+        EXPECT_LT((block(sys.K, sys, 0, 0) - K_expected).norm(), 1e-9 * K_expected.norm());
+        EXPECT_LT((block(sys.C, sys, 0, 0) - C_expected).norm(), 1e-12 * C_expected.norm());
+    }
+    {  // between two nodes: [[K, −K], [−K, K]], symmetric
+        FeModel m;
+        m.add_node(Vector3d::Zero());
+        m.add_node(Vector3d(1.0, 0.0, 0.0));
+        SpringDamper s;
+        s.i = 0;
+        s.j = 1;
+        for (int i = 0; i < 3; ++i) s.stiffness[static_cast<std::size_t>(i)] = k[i];
+        s.R_WS = R;
+        m.springs.push_back(s);
+        SpringDamper hold;  // ground node 0 in world axes so the system is not singular
+        hold.i = 0;
+        hold.stiffness = {1.0, 1.0, 1.0, 0.0, 0.0, 0.0};
+        m.springs.push_back(hold);
+        m.masses.push_back({0, 1.0});
+        m.masses.push_back({1, 1.0});
+        const FeSystem sys = assemble(m);
+        EXPECT_LT((block(sys.K, sys, 0, 0) - K_expected - Eigen::Matrix3d::Identity()).norm(), 1e-9 * K_expected.norm());
+        EXPECT_LT((block(sys.K, sys, 1, 1) - K_expected).norm(), 1e-9 * K_expected.norm());
+        EXPECT_LT((block(sys.K, sys, 0, 1) + K_expected).norm(), 1e-9 * K_expected.norm());
+        EXPECT_LT((block(sys.K, sys, 1, 0) + K_expected).norm(), 1e-9 * K_expected.norm());
+        const MatrixXd D(sys.K);
+        EXPECT_LT((D - D.transpose()).norm(), 1e-12 * D.norm());
+    }
+}

@@ -149,6 +149,36 @@ void expect_same(const Case& a, const Case& b) {
     EXPECT_EQ(a.analysis.supply, b.analysis.supply);
     EXPECT_EQ(a.analysis.max_uplift_limit, b.analysis.max_uplift_limit);
     EXPECT_EQ(a.output.sample_interval, b.output.sample_interval);
+    // Track, layout rules and sections.
+    EXPECT_EQ(a.track.type, b.track.type);
+    EXPECT_EQ(a.track.gauge, b.track.gauge);
+    EXPECT_EQ(a.track.table, b.track.table);
+    ASSERT_EQ(a.track.segments.size(), b.track.segments.size());
+    for (std::size_t i = 0; i < a.track.segments.size(); ++i) {
+        const auto &x = a.track.segments[i], &y = b.track.segments[i];
+        EXPECT_EQ(x.type, y.type) << i;
+        EXPECT_EQ(x.length, y.length) << i;
+        EXPECT_EQ(x.radius, y.radius) << i;
+        EXPECT_EQ(x.direction, y.direction) << i;
+        EXPECT_EQ(x.cross_level, y.cross_level) << i;
+        EXPECT_EQ(x.grade, y.grade) << i;
+        EXPECT_EQ(x.grade_end, y.grade_end) << i;
+    }
+    ASSERT_EQ(a.catenary.layout.rules.size(), b.catenary.layout.rules.size());
+    for (std::size_t i = 0; i < a.catenary.layout.rules.size(); ++i) {
+        const auto &x = a.catenary.layout.rules[i], &y = b.catenary.layout.rules[i];
+        EXPECT_EQ(x.radius, y.radius) << i;
+        EXPECT_EQ(x.max_span, y.max_span) << i;
+        EXPECT_EQ(x.b1, y.b1) << i;
+        EXPECT_EQ(x.b2, y.b2) << i;
+    }
+    EXPECT_EQ(a.catenary.layout.span_step, b.catenary.layout.span_step);
+    EXPECT_EQ(a.catenary.layout.masts, b.catenary.layout.masts);
+    EXPECT_EQ(a.catenary.sections.spans_per_section, b.catenary.sections.spans_per_section);
+    EXPECT_EQ(a.catenary.sections.overlap_spans, b.catenary.sections.overlap_spans);
+    EXPECT_EQ(a.catenary.sections.rise, b.catenary.sections.rise);
+    EXPECT_EQ(a.catenary.sections.separation, b.catenary.sections.separation);
+    EXPECT_EQ(a.catenary.sections.anchor_offset, b.catenary.sections.anchor_offset);
 }
 
 void expect_round_trip(const Case& c) {
@@ -564,4 +594,32 @@ TEST(CaseLoader, MutatedCasesGiveInputErrorOrACase) {
     }
     EXPECT_GT(errors, 500);
     EXPECT_GT(ok, 10);
+}
+
+// The keys of general track, layout rules and sections survive write_case and re-reading: the
+// curve examples (segments with clothoids and cross levels; rules), the two-curve line (CSV table,
+// rules, sections) and the LN2 overlap (sections).
+TEST(CaseLoader, TrackLayoutAndSectionKeysRoundTrip) {
+    for (const char* rel : {"examples/curve-insertion/r4000.yaml", "examples/curve-insertion/r4000-stagger-200-0.yaml",
+                            "examples/two-curves/line.yaml", "examples/ln2-overlap/single-overlap.yaml"}) {
+        SCOPED_TRACE(rel);
+        const Case c = railcosim::io::load_case(std::string(RAILCOSIM_SOURCE_DIR) + "/" + rel);
+        expect_round_trip(c);
+    }
+}
+
+// A clothoid or straight after a right curve takes the curve's direction unless told, so its
+// cross-level ramp keeps the right curve's sign.
+TEST(CaseLoader, CantRampOutOfACurveKeepsItsDirection) {
+    const std::string text = std::string(kMinimal) + R"(track:
+  type: segments
+  segments:
+    - { type: arc, length: "100 m", radius: "3000 m", direction: right, cross_level: "100 mm" }
+    - { type: clothoid, length: "100 m", radius_end: inf, cross_level_end: "50 mm" }
+    - { type: straight, length: "100 m" }
+)";
+    const Case c = parse_case(text, "ramp.yaml");
+    ASSERT_EQ(c.track.segments.size(), 3u);
+    EXPECT_EQ(c.track.segments[1].direction, "right");
+    EXPECT_EQ(c.track.segments[2].direction, "right");
 }

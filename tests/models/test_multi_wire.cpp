@@ -73,6 +73,7 @@ void add_wire(models::CatenaryModel& cat, const std::string& name, const Path& y
             if (name == "A") {  // the supports the run reports uplift at: wire A's pins
                 cat.cw_support_nodes.push_back(node);
                 cat.support_s.push_back(x);
+                cat.cw_support_s.push_back(x);
             }
         }
         if (prev >= 0) {
