@@ -61,21 +61,32 @@ def figure(runs):
         pos = g["position"][()]
         total = g["force_raw"][()]
         wires = {name: g["wires"][name]["force_raw"][()] for name in g["wires"]}
-    sel = (pos > OVERLAP[0] - 60) & (pos < OVERLAP[1] + 60)
-    fig, ax = plt.subplots(figsize=(9, 3.6))
-    ax.axvspan(*OVERLAP, color="0.92", label="overlap spans")
-    for name, f in sorted(wires.items()):
-        ax.plot(pos[sel], f[sel], lw=0.8, label=f"{name} (raw)")
-    ax.plot(pos[sel], total[sel], "k", lw=0.6, alpha=0.6, label="sum on the strip (raw)")
-    for k in range(int((OVERLAP[0] - 60) // 54) + 1, int((OVERLAP[1] + 60) // 54) + 1):
-        ax.axvline(54.0 * k, color="0.6", lw=0.5, ls=":")
-    ax.set_xlabel("track position (m)")
-    ax.set_ylabel("contact force (N)")
-    ax.set_title("LN2 overlap, CX pantograph at 300 km/h: force on each contact wire (supports dotted)")
-    ax.legend(fontsize=8, loc="upper left")
+    wires = {k: v for k, v in wires.items() if np.any(v > 0)}  # sections the run never touched: left out
+    both = np.ones_like(pos, dtype=bool)
+    for f in wires.values():
+        both &= f > 0
+    fig, axes = plt.subplots(2, 1, figsize=(9, 6.4))
+    spans = [(OVERLAP[0] - 60, OVERLAP[1] + 60, "through the overlap")]
+    if both.any():  # zoom on the transfer, where both wires touch the strip
+        mid = 0.5 * (pos[both].min() + pos[both].max())
+        spans.append((mid - 12, mid + 12, "the transfer: both wires on the strip"))
+    for ax, (a, b, what) in zip(axes, spans):
+        sel = (pos > a) & (pos < b)
+        ax.axvspan(*OVERLAP, color="0.93", label="overlap spans")
+        ax.plot(pos[sel], total[sel], color="0.55", lw=2.2, label="sum on the strip (raw)")
+        for name, f in sorted(wires.items()):
+            ax.plot(pos[sel], f[sel], lw=0.8, label=f"{name} (raw)")
+        for k in range(int(a // 54), int(b // 54) + 2):
+            if a <= 54.0 * k <= b:
+                ax.axvline(54.0 * k, color="0.5", lw=0.6, ls=":")
+        ax.set_xlim(a, b)
+        ax.set_xlabel("track position (m)")
+        ax.set_ylabel("contact force (N)")
+        ax.set_title(f"LN2 overlap, CX pantograph at 300 km/h, {what} (supports dotted)", fontsize=10)
+        ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     out = os.path.join(ROOT, "docs", "figures", "ln2-overlap-wires.png")
-    fig.savefig(out, dpi=110)
+    fig.savefig(out, dpi=100)
     print(f"\nwrote {os.path.relpath(out, ROOT)}")
 
 
