@@ -58,17 +58,18 @@ def parse_supports(text):
     for line in text.splitlines():
         if line.startswith("steady arms"):
             summary = line[len("steady arms"):].strip()
-        if line.startswith("support") and "lateral force" in line:
+        if line.startswith("s (m)") and "lateral force" in line:
             in_table = True
             continue
         if not in_table or not line.strip():
             continue
-        m = re.match(r"\s*(\d+)\s+(-?[\d.]+)\s+(inf|[\d.]+)\s+(-?[\d.]+)\s+(left|right)\s+(-?[\d.]+)\s+(-?[\d.]+)"
+        # columns: s, section, radius, stagger, mast, lateral, vertical, angle, arm
+        m = re.match(r"\s*(-?[\d.]+)\s+(\d+)\s+(inf|[\d.]+)\s+(-?[\d.]+)\s+(left|right)\s+(-?[\d.]+)\s+(-?[\d.]+)"
                      r"\s+(-?[\d.]+)\s+(pull-off|push-off)(.*)$", line)
         if not m:
             continue
         rows.append({
-            "k": int(m.group(1)), "s": float(m.group(2)),
+            "k": len(rows), "section": int(m.group(2)), "s": float(m.group(1)),
             "radius": math.inf if m.group(3) == "inf" else float(m.group(3)),
             "stagger_mm": float(m.group(4)), "mast": m.group(5),
             "lateral_N": float(m.group(6)), "vertical_N": float(m.group(7)), "angle_deg": float(m.group(8)),
