@@ -42,22 +42,29 @@ double end_slope(double h0, double h1, double del0, double del1) {
     return d;
 }
 
+// The cubic Hermite piece on [x_k, x_k+1] through (y_k, d_k), (y_k+1, d_k+1) in power form about
+// x_k: y_k + dx (d_k + dx (c2 + dx c3)), dx = x − x_k.
+struct HermitePiece {
+    double dx, y0, d0, c2, c3;
+};
+
+HermitePiece hermite_piece(const std::vector<double>& x, const std::vector<double>& y, const std::vector<double>& d,
+                           std::size_t k, double v) {
+    const double h = x[k + 1] - x[k], dx = v - x[k];
+    const double del = (y[k + 1] - y[k]) / h;
+    const double c2 = (3.0 * del - 2.0 * d[k] - d[k + 1]) / h;
+    const double c3 = (d[k] + d[k + 1] - 2.0 * del) / (h * h);
+    return {dx, y[k], d[k], c2, c3};
+}
+
+double piece_value(const HermitePiece& p) { return p.y0 + p.dx * (p.d0 + p.dx * (p.c2 + p.dx * p.c3)); }
+
 }  // namespace
 
 MonotoneCubicSpline::MonotoneCubicSpline(std::vector<double> x, std::vector<double> y)
     : x_(std::move(x)), y_(std::move(y)) {
+    check_knots(x_, y_, "MonotoneCubicSpline");
     const std::size_t n = x_.size();
-    if (n != y_.size())
-        throw std::invalid_argument("MonotoneCubicSpline: x and y differ in size (" + std::to_string(n) +
-                                    " vs " + std::to_string(y_.size()) + ")");
-    if (n < 2) throw std::invalid_argument("MonotoneCubicSpline: needs at least 2 points");
-    for (std::size_t i = 0; i < n; ++i) {
-        if (!std::isfinite(x_[i]) || !std::isfinite(y_[i]))
-            throw std::invalid_argument("MonotoneCubicSpline: non-finite data at index " + std::to_string(i));
-        if (i > 0 && !(x_[i] > x_[i - 1]))
-            throw std::invalid_argument("MonotoneCubicSpline: x not strictly increasing at index " +
-                                        std::to_string(i));
-    }
     std::vector<double> h(n - 1), del(n - 1);
     for (std::size_t k = 0; k + 1 < n; ++k) {
         h[k] = x_[k + 1] - x_[k];
@@ -83,21 +90,13 @@ MonotoneCubicSpline::MonotoneCubicSpline(std::vector<double> x, std::vector<doub
     d_[n - 1] = (del[n - 2] == del[n - 3]) ? del[n - 2] : end_slope(h[n - 2], h[n - 3], del[n - 2], del[n - 3]);
 }
 
-std::size_t MonotoneCubicSpline::interval(double x) const {
-    auto it = std::upper_bound(x_.begin(), x_.end(), x);
-    std::size_t k = (it == x_.begin()) ? 0 : static_cast<std::size_t>(it - x_.begin()) - 1;
-    return std::min(k, x_.size() - 2);
-}
+std::size_t MonotoneCubicSpline::interval(double x) const { return find_interval(x_, x); }
 
 double MonotoneCubicSpline::value(double x) const {
     if (x <= x_.front()) return y_.front() + d_.front() * (x - x_.front());
     if (x >= x_.back()) return y_.back() + d_.back() * (x - x_.back());
     const std::size_t k = interval(x);
-    const double h = x_[k + 1] - x_[k], dx = x - x_[k];
-    const double del = (y_[k + 1] - y_[k]) / h;
-    const double c2 = (3.0 * del - 2.0 * d_[k] - d_[k + 1]) / h;
-    const double c3 = (d_[k] + d_[k + 1] - 2.0 * del) / (h * h);
-    const double v = y_[k] + dx * (d_[k] + dx * (c2 + dx * c3));
+    const double v = piece_value(hermite_piece(x_, y_, d_, k, x));
     // The PCHIP slopes keep the cubic between y_k and y_k+1; the clamp only removes rounding.
     return std::clamp(v, std::min(y_[k], y_[k + 1]), std::max(y_[k], y_[k + 1]));
 }
@@ -135,33 +134,20 @@ std::size_t CubicHermiteSpline::interval(double x) const { return find_interval(
 double CubicHermiteSpline::value(double x) const {
     if (x <= x_.front()) return y_.front() + d_.front() * (x - x_.front());
     if (x >= x_.back()) return y_.back() + d_.back() * (x - x_.back());
-    const std::size_t k = interval(x);
-    const double h = x_[k + 1] - x_[k], dx = x - x_[k];
-    const double del = (y_[k + 1] - y_[k]) / h;
-    const double c2 = (3.0 * del - 2.0 * d_[k] - d_[k + 1]) / h;
-    const double c3 = (d_[k] + d_[k + 1] - 2.0 * del) / (h * h);
-    return y_[k] + dx * (d_[k] + dx * (c2 + dx * c3));
+    return piece_value(hermite_piece(x_, y_, d_, interval(x), x));
 }
 
 double CubicHermiteSpline::derivative(double x) const {
     if (x <= x_.front()) return d_.front();
     if (x >= x_.back()) return d_.back();
-    const std::size_t k = interval(x);
-    const double h = x_[k + 1] - x_[k], dx = x - x_[k];
-    const double del = (y_[k + 1] - y_[k]) / h;
-    const double c2 = (3.0 * del - 2.0 * d_[k] - d_[k + 1]) / h;
-    const double c3 = (d_[k] + d_[k + 1] - 2.0 * del) / (h * h);
-    return d_[k] + dx * (2.0 * c2 + 3.0 * dx * c3);
+    const HermitePiece p = hermite_piece(x_, y_, d_, interval(x), x);
+    return p.d0 + p.dx * (2.0 * p.c2 + 3.0 * p.dx * p.c3);
 }
 
 double CubicHermiteSpline::second_derivative(double x) const {
     if (x < x_.front() || x > x_.back()) return 0.0;
-    const std::size_t k = interval(x);
-    const double h = x_[k + 1] - x_[k], dx = x - x_[k];
-    const double del = (y_[k + 1] - y_[k]) / h;
-    const double c2 = (3.0 * del - 2.0 * d_[k] - d_[k + 1]) / h;
-    const double c3 = (d_[k] + d_[k + 1] - 2.0 * del) / (h * h);
-    return 2.0 * c2 + 6.0 * dx * c3;
+    const HermitePiece p = hermite_piece(x_, y_, d_, interval(x), x);
+    return 2.0 * p.c2 + 6.0 * p.dx * p.c3;
 }
 
 }  // namespace railcosim::geometry
