@@ -20,6 +20,8 @@
 #include <string>
 #include <unistd.h>
 
+#include "timed_run.hpp"
+
 int main(int argc, char** argv) {
     int repeat = 1;
     for (int i = 1; i + 1 < argc; ++i)
@@ -32,22 +34,17 @@ int main(int argc, char** argv) {
         row.run_s = row.total_s = std::numeric_limits<double>::infinity();
         for (int k = 0; k < repeat; ++k) {
             const std::string out = (dir / row.mode).string();
-            const std::string cmd = std::string(RAILCOSIM_BINARY) + " run " + kase + " -q --no-report --cosim " +
-                                    row.mode + " -o " + out + " > /dev/null";
-            const auto t0 = std::chrono::steady_clock::now();
-            if (std::system(cmd.c_str()) != 0) {
-                std::fprintf(stderr, "bench_cosim: '%s' failed\n", cmd.c_str());
+            const auto r = timed_run(kase + " --cosim " + row.mode, out);
+            if (!r) {
+                std::fprintf(stderr, "bench_cosim: the run with --cosim %s failed\n", row.mode);
                 return 1;
             }
-            const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            std::ifstream f(out + "/summary.json");
-            const auto j = nlohmann::json::parse(f);
-            row.run_s = std::min(row.run_s, j["performance"]["wall_s"].get<double>());
-            row.total_s = std::min(row.total_s, total);
-            row.steps = j["performance"]["steps"].get<long>();
-            row.simulated_s = j["performance"]["simulated_s"].get<double>();
-            std::printf("%-11s run %d: time loop %.2f s, whole command %.2f s\n", row.mode, k + 1,
-                        j["performance"]["wall_s"].get<double>(), total);
+            const double loop = r->performance["wall_s"].get<double>();
+            row.run_s = std::min(row.run_s, loop);
+            row.total_s = std::min(row.total_s, r->total_s);
+            row.steps = r->performance["steps"].get<long>();
+            row.simulated_s = r->performance["simulated_s"].get<double>();
+            std::printf("%-11s run %d: time loop %.2f s, whole command %.2f s\n", row.mode, k + 1, loop, r->total_s);
         }
     }
     std::filesystem::remove_all(dir);

@@ -22,6 +22,8 @@
 #include <string>
 #include <unistd.h>
 
+#include "timed_run.hpp"
+
 int main(int argc, char** argv) {
     int repeat = 1;
     for (int i = 1; i + 1 < argc; ++i)
@@ -33,21 +35,16 @@ int main(int argc, char** argv) {
         row.run_s = row.total_s = std::numeric_limits<double>::infinity();
         for (int k = 0; k < repeat; ++k) {
             const std::string out = (dir / row.name).string();
-            const std::string cmd = std::string(RAILCOSIM_BINARY) + " run " RAILCOSIM_SOURCE_DIR "/examples/curve-insertion/" +
-                                    row.name + ".yaml -q --no-report -o " + out + " > /dev/null";
-            const auto t0 = std::chrono::steady_clock::now();
-            if (std::system(cmd.c_str()) != 0) {
-                std::fprintf(stderr, "bench_curve: '%s' failed\n", cmd.c_str());
+            const auto r = timed_run(RAILCOSIM_SOURCE_DIR "/examples/curve-insertion/" + std::string(row.name) + ".yaml", out);
+            if (!r) {
+                std::fprintf(stderr, "bench_curve: the run of %s failed\n", row.name);
                 return 1;
             }
-            const double total = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-            std::ifstream f(out + "/summary.json");
-            const auto j = nlohmann::json::parse(f);
-            row.run_s = std::min(row.run_s, j["performance"]["wall_s"].get<double>());
-            row.total_s = std::min(row.total_s, total);
-            row.steps = j["performance"]["steps"].get<long>();
-            std::printf("%-20s run %d: time loop %.2f s, whole command %.2f s\n", row.name, k + 1,
-                        j["performance"]["wall_s"].get<double>(), total);
+            const double loop = r->performance["wall_s"].get<double>();
+            row.run_s = std::min(row.run_s, loop);
+            row.total_s = std::min(row.total_s, r->total_s);
+            row.steps = r->performance["steps"].get<long>();
+            std::printf("%-20s run %d: time loop %.2f s, whole command %.2f s\n", row.name, k + 1, loop, r->total_s);
         }
     }
     std::filesystem::remove_all(dir);
