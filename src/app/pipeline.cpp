@@ -1,6 +1,7 @@
 #include "app/pipeline.hpp"
 #include "app/cosim_run.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
@@ -238,6 +239,18 @@ std::string model_summary(const Prepared& p) {
         out += "\n";
     }
     out += fmt::format("droppers        {}\n", m.counts.droppers);
+    if (!c.catenary.droppers.span_tables.empty()) {
+        // Which normalised span each span of the grid took (in order of the tables).
+        std::string used;
+        for (const SpanTableConfig& t : c.catenary.droppers.span_tables) {
+            const auto n = std::count(m.span_table_m.begin(), m.span_table_m.end(), t.span_length);
+            used += fmt::format("{}{:g} m x {}", used.empty() ? "" : ", ", t.span_length, n);
+        }
+        out += fmt::format("span tables     {} (spans per table: {})\n", c.catenary.droppers.span_tables.size(), used);
+    }
+    if (std::isfinite(m.init.max_dropper_length_difference_m))
+        out += fmt::format("dropper lengths initialised minus span table: largest {:+.2f} mm (dropper at {:.2f} m)\n",
+                           m.init.max_dropper_length_difference_m * 1e3, m.init.max_dropper_length_difference_s);
     out += fmt::format("nodes           {}\n", m.counts.nodes);
     out += fmt::format("elements        {} beams, {} bars (droppers and steady arms), {} spring-dampers\n", m.counts.beams,
                        m.counts.bars, m.counts.springs);

@@ -67,12 +67,33 @@ struct WireConfig {
     SourceRef source;
 };
 
-struct DropperConfig {
-    // Positions of the droppers measured from the support at the start of each span, m. Required.
+// One span table of a catenary design (thesis §16.3.2, Fig. 16.6): the droppers of a span of
+// normalised length span_length. A span of the layout takes the table nearest its length; the
+// positions are stretched to its chord (Eq. 16.3).
+struct SpanTableConfig {
+    double span_length = 0.0;        // m, normalised span l_span
+    // Positions of the droppers a_d, measured from the support at the start of the span, m.
     std::vector<double> positions;
-    // Design pre-sag of the contact wire at each dropper, m, positive downwards; same length as
+    // Design pre-sag of the contact wire at each dropper s_d, m, positive downwards; same length as
     // positions, or empty for no pre-sag.
     std::vector<double> presag;
+    // Design dropper lengths l_d, m (Eq. 16.3: messenger clamp above the contact-wire clamp); same
+    // length as positions, or empty. Optional: the initialisation finds the lengths that put the
+    // loaded contact wire at its design height; given ones start the messenger geometry and are
+    // compared with the initialised lengths.
+    std::vector<double> lengths;
+    SourceRef source;
+};
+
+struct DropperConfig {
+    // The single-table form (`positions`, `presag`, `lengths` keys), at catenary.span_length: its
+    // positions, pre-sag and lengths as in SpanTableConfig. Empty when span_tables is given.
+    std::vector<double> positions;
+    std::vector<double> presag;
+    std::vector<double> lengths;
+    // The span-table form (`span_tables` key): one table per normalised span, span_length
+    // increasing. Empty with the single-table form.
+    std::vector<SpanTableConfig> span_tables;
     double stiffness = 0.0;          // N/m, axial stiffness in tension k = EA/L; one of stiffness / axial_stiffness
     double axial_stiffness = 0.0;    // N, EA; the stiffness of each dropper is EA / its length
     double compression_stiffness_ratio = 0.0;  // residual stiffness in compression, as a fraction of k
@@ -172,7 +193,8 @@ struct SectionsConfig {
 struct CatenaryConfig {
     int spans = 0;                       // required, number of spans (not counting entry/exit spans)
     // m, required. The span length with constant spans; with layout rules, the normalised span of the
-    // dropper table (positions are scaled by span / span_length, thesis Eq. 16.3).
+    // single dropper table (positions are scaled by chord / span_length, thesis Eq. 16.3). With
+    // droppers.span_tables each span takes its own table instead.
     double span_length = 0.0;
     double contact_wire_height = 0.0;    // m above the running surface, required
     double encumbrance = 0.0;            // m, messenger above contact wire at the supports, required

@@ -454,9 +454,11 @@ WireConfig read_wire(const Ctx& ctx, const Field& f) {
     return w;
 }
 
-DropperConfig read_droppers(const Ctx& ctx, const Field& f, double span_length, double encumbrance) {
-    Map m(ctx, f, {"positions", "presag", "stiffness", "axial_stiffness", "compression_stiffness_ratio", "mass_per_length"});
-    DropperConfig d;
+// The dropper lists of one span table (positions, presag, lengths) from map m, for a span of
+// normalised length span_length.
+SpanTableConfig read_span_lists(const Ctx& ctx, const Map& m, double span_length, double encumbrance) {
+    SpanTableConfig t;
+    t.span_length = span_length;
     const Field& pf = m.require("positions");
     const auto pos = sequence(ctx, pf, "a list of dropper positions such as [\"5 m\", \"10.5 m\"]");
     if (pos.empty()) ctx.fail(pf.line(), pf.path, "needs at least one dropper position");
@@ -466,22 +468,70 @@ DropperConfig read_droppers(const Ctx& ctx, const Field& f, double span_length, 
         check(ctx, pos[i], x > 0 && x < span_length,
               who + " must lie strictly inside the span, between 0 m and the span length " + num(span_length) + " m");
         if (i > 0)
-            check(ctx, pos[i], x > d.positions.back(),
-                  who + " must lie after dropper " + std::to_string(i) + " at " + num(d.positions.back()) +
+            check(ctx, pos[i], x > t.positions.back(),
+                  who + " must lie after dropper " + std::to_string(i) + " at " + num(t.positions.back()) +
                       " m: positions must be strictly increasing");
-        d.positions.push_back(x);
+        t.positions.push_back(x);
     }
-    if (const Field* sf = m.find("presag")) {
-        const auto ps = sequence(ctx, *sf, "a list of pre-sags, one per dropper, such as [\"0 mm\", \"20 mm\"]");
-        if (ps.size() != pos.size())
-            ctx.fail(sf->line(), sf->path,
-                     "has " + std::to_string(ps.size()) + " values but positions has " + std::to_string(pos.size()) +
-                         ": give one pre-sag per dropper, or leave presag out");
-        for (std::size_t i = 0; i < ps.size(); ++i) {
-            const double s = quantity(ctx, ps[i], dim::length);
-            check(ctx, ps[i], s < encumbrance, "pre-sag must be less than the encumbrance " + num(encumbrance) + " m");
-            d.presag.push_back(s);
+    // One value per dropper, or the key left out.
+    auto per_dropper = [&](std::string_view key, const std::string& example) -> std::vector<Field> {
+        const Field* f = m.find(key);
+        if (!f) return {};
+        const auto v = sequence(ctx, *f, "a list of " + example);
+        if (v.size() != pos.size())
+            ctx.fail(f->line(), f->path,
+                     "has " + std::to_string(v.size()) + " values but positions has " + std::to_string(pos.size()) +
+                         ": give one value per dropper, or leave " + std::string(key) + " out");
+        return v;
+    };
+    for (const Field& x : per_dropper("presag", "pre-sags, one per dropper, such as [\"0 mm\", \"20 mm\"]")) {
+        const double s = quantity(ctx, x, dim::length);
+        check(ctx, x, s < encumbrance, "pre-sag must be less than the encumbrance " + num(encumbrance) + " m");
+        t.presag.push_back(s);
+    }
+    const auto lengths = per_dropper("lengths", "dropper lengths, one per dropper, such as [\"1.1 m\", \"0.9 m\"]");
+    for (std::size_t i = 0; i < lengths.size(); ++i) {
+        const double l = quantity(ctx, lengths[i], dim::length);
+        // Eq. 16.3: the messenger clamp is l_d above the contact wire, which hangs the pre-sag below
+        // the cantilevers' chord; the messenger sags below its own chord, so l_d < h_e + s_d.
+        const double limit = encumbrance + (t.presag.empty() ? 0.0 : t.presag[i]);
+        check(ctx, lengths[i], l > 0 && l < limit,
+              "a dropper length must be greater than 0 and less than the encumbrance plus the pre-sag, " + num(limit) +
+                  " m");
+        t.lengths.push_back(l);
+    }
+    t.source = SourceRef{ctx.file, m.line(), m.path()};
+    return t;
+}
+
+DropperConfig read_droppers(const Ctx& ctx, const Field& f, double span_length, double encumbrance) {
+    Map m(ctx, f, {"positions", "presag", "lengths", "span_tables", "stiffness", "axial_stiffness",
+                   "compression_stiffness_ratio", "mass_per_length"});
+    DropperConfig d;
+    if (const Field* tf = m.find("span_tables")) {
+        for (const char* key : {"positions", "presag", "lengths"})
+            if (const Field* x = m.find(key))
+                ctx.fail(x->line(), x->path,
+                         "with span_tables each table gives its own positions, presag and lengths: leave " +
+                             std::string(key) + " out here");
+        const auto rows =
+            sequence(ctx, *tf, "a list of span tables, each {span_length, positions, presag, lengths} (thesis Fig. 16.6)");
+        if (rows.empty()) ctx.fail(tf->line(), tf->path, "needs at least one span table");
+        for (const Field& row : rows) {
+            Map tm(ctx, row, {"span_length", "positions", "presag", "lengths"});
+            const Field& lf = tm.require("span_length", "the normalised span of this table, such as \"54 m\"");
+            const double l_span = positive(ctx, lf, dim::length);
+            if (!d.span_tables.empty())
+                check(ctx, lf, l_span > d.span_tables.back().span_length,
+                      "span tables must be in order of increasing span_length (the previous table is for " +
+                          num(d.span_tables.back().span_length) + " m)");
+            d.span_tables.push_back(read_span_lists(ctx, tm, l_span, encumbrance));
         }
+    } else {
+        SpanTableConfig t = read_span_lists(ctx, m, span_length, encumbrance);
+        d.positions = std::move(t.positions);
+        d.presag = std::move(t.presag);
+        d.lengths = std::move(t.lengths);
     }
     const Field* k = m.find("stiffness");
     const Field* ea = m.find("axial_stiffness");
@@ -597,7 +647,9 @@ void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
     }
     // Estimated beam elements: two wires, elements_between_droppers in each dropper bay.
     const double total_spans = c.spans + c.ends.entry_spans + c.ends.exit_spans;
-    const double bays = static_cast<double>(c.droppers.positions.size()) + 1.0;
+    std::size_t most_droppers = c.droppers.positions.size();
+    for (const SpanTableConfig& t : c.droppers.span_tables) most_droppers = std::max(most_droppers, t.positions.size());
+    const double bays = static_cast<double>(most_droppers) + 1.0;
     const long long elements = static_cast<long long>(total_spans) * static_cast<long long>(bays) *
                                c.mesh.elements_between_droppers * 2;
     constexpr long long kMaxElements = 2'000'000;
@@ -1049,8 +1101,22 @@ std::string write_case(const Case& c) {
     emit_wire(e, "contact_wire", k.contact_wire);
     emit_wire(e, "messenger_wire", k.messenger_wire);
     e << Key << "droppers" << Value << BeginMap;
-    emit_list(e, "positions", k.droppers.positions, "m");
-    if (!k.droppers.presag.empty()) emit_list(e, "presag", k.droppers.presag, "mm");
+    if (k.droppers.span_tables.empty()) {
+        emit_list(e, "positions", k.droppers.positions, "m");
+        if (!k.droppers.presag.empty()) emit_list(e, "presag", k.droppers.presag, "mm");
+        if (!k.droppers.lengths.empty()) emit_list(e, "lengths", k.droppers.lengths, "m");
+    } else {
+        e << Key << "span_tables" << Value << YAML::BeginSeq;
+        for (const SpanTableConfig& t : k.droppers.span_tables) {
+            e << BeginMap;
+            e << Key << "span_length" << Value << q(t.span_length, "m");
+            emit_list(e, "positions", t.positions, "m");
+            if (!t.presag.empty()) emit_list(e, "presag", t.presag, "mm");
+            if (!t.lengths.empty()) emit_list(e, "lengths", t.lengths, "m");
+            e << EndMap;
+        }
+        e << YAML::EndSeq;
+    }
     if (k.droppers.axial_stiffness > 0)
         e << Key << "axial_stiffness" << Value << q(k.droppers.axial_stiffness, "kN");
     else

@@ -183,7 +183,46 @@ struct Layout {
     std::vector<bool> mast_left;      // the mast of each support is left of the track
     std::vector<WireRun> runs;        // the sections, in track order
     std::vector<double> dropper_s;    // all droppers, run after run
+    std::vector<double> dropper_design_length;  // l_d of the span table at each dropper, NaN if it gives none
+    std::vector<double> span_table;   // normalised span of the table each span of the grid takes, m
 };
+
+// The span tables of the design: droppers.span_tables, or the single table at catenary.span_length.
+std::vector<SpanTableConfig> design_span_tables(const CatenaryConfig& c) {
+    if (!c.droppers.span_tables.empty()) return c.droppers.span_tables;
+    SpanTableConfig t;
+    t.span_length = c.span_length;
+    t.positions = c.droppers.positions;
+    t.presag = c.droppers.presag;
+    t.lengths = c.droppers.lengths;
+    t.source = c.droppers.source;
+    return {t};
+}
+
+// The span table for the span from s0 to s1 along the track: the one whose normalised span is
+// nearest the span's track length. The single table serves every span (Eq. 16.3 stretches it); with
+// span tables the span must lie within kSpanTableReach of its table [A: the stretch of Eq. 16.3 is
+// meant for the few per cent between a curve's chord and its normalised span, not for carrying a
+// table to a different span design, whose dropper count and pre-sag would differ].
+constexpr double kSpanTableReach = 0.05;
+
+const SpanTableConfig& table_for_span(const CatenaryConfig& c, const std::vector<SpanTableConfig>& tables, double s0,
+                                      double s1) {
+    const double L = s1 - s0;
+    const SpanTableConfig* best = &tables.front();
+    for (const SpanTableConfig& t : tables)
+        if (std::abs(t.span_length - L) < std::abs(best->span_length - L)) best = &t;
+    if (!c.droppers.span_tables.empty() && std::abs(best->span_length - L) > kSpanTableReach * best->span_length + 1e-9) {
+        std::string have;
+        for (const SpanTableConfig& t : tables) have += (have.empty() ? "" : ", ") + fmt::format("{:g} m", t.span_length);
+        throw InputError(c.droppers.source.file, c.droppers.source.line, c.droppers.source.key + ".span_tables",
+                         fmt::format("the span from {:.2f} m to {:.2f} m is {:.2f} m long and the nearest span table is "
+                                     "for {:g} m, more than {:g} % away (tables: {}): add a span table for this span "
+                                     "length",
+                                     s0, s1, L, best->span_length, kSpanTableReach * 100, have));
+    }
+    return *best;
+}
 
 // Support positions: constant spans, or spans from the layout rules laid forwards from s = 0 and
 // backwards for the entry spans.
@@ -258,6 +297,7 @@ Layout make_layout(const CatenaryConfig& c, const geometry::TrackGeometry& track
     }
     const SectionsConfig& sc = c.sections;
     const auto ranges = section_ranges(c, lay.total_spans);
+    const std::vector<SpanTableConfig> tables = design_span_tables(c);
     int dropper = 0;
     for (std::size_t r = 0; r < ranges.size(); ++r) {
         WireRun run;
@@ -293,29 +333,39 @@ Layout make_layout(const CatenaryConfig& c, const geometry::TrackGeometry& track
             r_cw.push_back(track.frame(lay.support_s[ku]).to_world({0.0, y, c.contact_wire_height + dh}));
             r_mw.push_back(r_cw.back() + c.encumbrance * up_W);
         }
-        // Droppers (Eq. 16.3): along the chord between successive cantilevers, at the span table's
-        // positions scaled by chord length / normalised span, with the pre-sag and the messenger
-        // vertically above (droppers hang vertically). The pre-sag of the table is used as given [A:
-        // Eq. 16.3 does not scale it; with layout rules a shorter span keeps the normalised span's].
+        // Droppers (Eq. 16.3): along the chord between successive cantilevers, at the positions of
+        // the span's table scaled by chord length / normalised span, the contact wire the pre-sag
+        // below the chord and the messenger vertically above it (droppers hang vertically), by the
+        // table's dropper length or, without one, by the sag of a taut string as the starting guess.
+        // The pre-sag of the table is used as given [A: Eq. 16.3 does not scale it].
         for (int k = run.first_support; k <= run.last_support; ++k) {
             const auto ku = static_cast<std::size_t>(k), j = static_cast<std::size_t>(k - run.first_support);
             run.cw.push_back({lay.support_s[ku], r_cw[j], k, -1});
             run.mw.push_back({lay.support_s[ku], r_mw[j], k, -1});
             if (k == run.last_support) break;
+            const double s0 = lay.support_s[ku], s1 = lay.support_s[ku + 1];
+            const SpanTableConfig& table = table_for_span(c, tables, s0, s1);
+            if (r == 0 || k >= run.first_support + N) lay.span_table.push_back(table.span_length);  // overlaps: once
             const Eigen::Vector3d chord = r_cw[j + 1] - r_cw[j];
             const double l_cw = chord.norm();
             const Eigen::Vector3d u = chord / l_cw;
-            const double scale = l_cw / c.span_length;
+            const double scale = l_cw / table.span_length;
             std::vector<double> a;
-            for (double x : c.droppers.positions) a.push_back(x * scale);
+            for (double x : table.positions) a.push_back(x * scale);
             const std::vector<double> sag = messenger_sag_guess(c, a, l_cw, g);
-            const double s0 = lay.support_s[ku], s1 = lay.support_s[ku + 1];
             for (std::size_t i = 0; i < a.size(); ++i, ++dropper) {
-                const double presag = c.droppers.presag.empty() ? 0.0 : c.droppers.presag[i];
+                const double presag = table.presag.empty() ? 0.0 : table.presag[i];
                 const Eigen::Vector3d on_chord = r_cw[j] + a[i] * u;
+                const Eigen::Vector3d d_cw = on_chord - presag * up_W;
                 const double s = s0 + (s1 - s0) * (a[i] / l_cw);  // track position, chord fraction
-                run.cw.push_back({s, on_chord - presag * up_W, -1, dropper});
-                run.mw.push_back({s, on_chord + (c.encumbrance - sag[i]) * up_W, -1, dropper});
+                run.cw.push_back({s, d_cw, -1, dropper});
+                if (table.lengths.empty()) {
+                    run.mw.push_back({s, on_chord + (c.encumbrance - sag[i]) * up_W, -1, dropper});
+                    lay.dropper_design_length.push_back(std::numeric_limits<double>::quiet_NaN());
+                } else {
+                    run.mw.push_back({s, d_cw + table.lengths[i] * up_W, -1, dropper});
+                    lay.dropper_design_length.push_back(table.lengths[i]);
+                }
                 lay.dropper_s.push_back(s);
             }
         }
@@ -660,6 +710,24 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
                   out.init.max_position_error_m);
     for (int node : fin.cw_support_nodes)
         deviation(node, out.init.max_deviation_supports_m, out.init.max_position_error_m);
+    // Dropper lengths of the initialised catenary (clamp to clamp, loaded), against the span tables'.
+    for (std::size_t i = 0; i < ndrop; ++i) {
+        const fem::Bar& bar = fin.fe.bars[static_cast<std::size_t>(fin.dropper_bars[i])];
+        const Eigen::Vector3d p_cw = fin.fe.nodes[static_cast<std::size_t>(bar.i)].p0_W + fem::node_translation(fsys, st.d, bar.i);
+        const Eigen::Vector3d p_mw = fin.fe.nodes[static_cast<std::size_t>(bar.j)].p0_W + fem::node_translation(fsys, st.d, bar.j);
+        out.dropper_length_m.push_back((p_mw - p_cw).norm());
+        const double design = lay.dropper_design_length[i];
+        if (std::isfinite(design)) {
+            const double diff = out.dropper_length_m.back() - design;
+            if (!std::isfinite(out.init.max_dropper_length_difference_m) ||
+                std::abs(diff) > std::abs(out.init.max_dropper_length_difference_m)) {
+                out.init.max_dropper_length_difference_m = diff;
+                out.init.max_dropper_length_difference_s = lay.dropper_s[i];
+            }
+        }
+    }
+    out.dropper_design_length_m = lay.dropper_design_length;
+    out.span_table_m = lay.span_table;
 
     out.fe = std::move(fin.fe);
     // One contact wire per section: "contact_wire" with one section, "section1", "section2", … with several.

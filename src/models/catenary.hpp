@@ -28,6 +28,7 @@
 //     with the slack iteration gives the reported residual deviation.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -46,6 +47,10 @@ struct InitialisationReport {
     double max_deviation_droppers_m = 0.0;  // |u_z|, vertical, of the contact wire at droppers after init
     double max_deviation_supports_m = 0.0;  // same at the supports (steady arms)
     double max_position_error_m = 0.0;      // |u|, whole displacement, at droppers and supports
+    // Initialised dropper length minus the span table's l_d, largest in magnitude, and where (track
+    // position); NaN when no table gives dropper lengths.
+    double max_dropper_length_difference_m = std::numeric_limits<double>::quiet_NaN();
+    double max_dropper_length_difference_s = std::numeric_limits<double>::quiet_NaN();
     double min_dropper_tension_N = 0.0;
     double max_dropper_tension_N = 0.0;
     double seconds = 0.0;
@@ -86,9 +91,12 @@ struct CatenaryModel {
     std::vector<int> dropper_bars;       // bar indices of the droppers, in order
     std::vector<double> dropper_s;       // track position of each dropper, m
     std::vector<int> cw_dropper_nodes;
+    std::vector<double> dropper_length_m;         // each dropper clamp to clamp, loaded, after initialisation
+    std::vector<double> dropper_design_length_m;  // its span table's l_d, NaN where the table gives none
+    std::vector<double> span_table_m;    // normalised span of the table each span of the grid takes, in order
     double first_span_start_s = 0.0;     // track position of the first modelled (non-entry) span: 0
     double last_span_end_s = 0.0;        // end of the last modelled span
-    double span_length = 0.0;            // normalised span of the dropper table (cfg.span_length)
+    double span_length = 0.0;            // cfg.span_length (constant spans; with rules the single table's)
     int entry_spans = 0;                 // support_s[entry_spans] = first_span_start_s
     std::vector<SteadyArmInfo> steady_arms;  // one per support with a steady arm, in order
     CatenaryCounts counts;

@@ -86,6 +86,14 @@ void expect_same(const Case& a, const Case& b) {
     }
     EXPECT_EQ(x.droppers.positions, y.droppers.positions);
     EXPECT_EQ(x.droppers.presag, y.droppers.presag);
+    EXPECT_EQ(x.droppers.lengths, y.droppers.lengths);
+    ASSERT_EQ(x.droppers.span_tables.size(), y.droppers.span_tables.size());
+    for (std::size_t i = 0; i < x.droppers.span_tables.size(); ++i) {
+        EXPECT_EQ(x.droppers.span_tables[i].span_length, y.droppers.span_tables[i].span_length);
+        EXPECT_EQ(x.droppers.span_tables[i].positions, y.droppers.span_tables[i].positions);
+        EXPECT_EQ(x.droppers.span_tables[i].presag, y.droppers.span_tables[i].presag);
+        EXPECT_EQ(x.droppers.span_tables[i].lengths, y.droppers.span_tables[i].lengths);
+    }
     EXPECT_EQ(x.droppers.stiffness, y.droppers.stiffness);
     EXPECT_EQ(x.droppers.axial_stiffness, y.droppers.axial_stiffness);
     EXPECT_EQ(x.droppers.compression_stiffness_ratio, y.droppers.compression_stiffness_ratio);
@@ -606,6 +614,38 @@ TEST(CaseLoader, TrackLayoutAndSectionKeysRoundTrip) {
         const Case c = railcosim::io::load_case(std::string(RAILCOSIM_SOURCE_DIR) + "/" + rel);
         expect_round_trip(c);
     }
+}
+
+// Span tables (one per normalised span, with pre-sag and dropper lengths) and the single table's
+// dropper lengths are read in metres and survive write_case.
+TEST(CaseLoader, SpanTablesAndDropperLengthsRoundTrip) {
+    const std::string tables = edit(
+        "    positions: [\"5.0 m\", \"10.5 m\", \"17.0 m\", \"23.5 m\", \"30.0 m\", \"36.5 m\", \"43.0 m\", \"49.5 m\", "
+        "\"55.0 m\"]\n",
+        "    span_tables:\n"
+        "      - { span_length: \"54 m\", positions: [\"5 m\", \"27 m\", \"49 m\"], presag: [\"0 mm\", \"30 mm\", \"0 mm\"] }\n"
+        "      - { span_length: \"60 m\", positions: [\"5 m\", \"30 m\", \"55 m\"], lengths: [\"1.0 m\", \"0.8 m\", \"1.0 m\"] }\n");
+    const Case a = parse_case(tables, "tables.yaml");
+    ASSERT_EQ(a.catenary.droppers.span_tables.size(), 2u);
+    EXPECT_TRUE(a.catenary.droppers.positions.empty());
+    EXPECT_EQ(a.catenary.droppers.span_tables[0].span_length, 54.0);
+    EXPECT_EQ(a.catenary.droppers.span_tables[0].presag, (std::vector<double>{0.0, 0.03, 0.0}));
+    EXPECT_TRUE(a.catenary.droppers.span_tables[0].lengths.empty());
+    EXPECT_EQ(a.catenary.droppers.span_tables[1].lengths, (std::vector<double>{1.0, 0.8, 1.0}));
+    EXPECT_EQ(a.catenary.droppers.span_tables[1].source.key, "catenary.droppers.span_tables[1]");
+    expect_round_trip(a);
+    // A position beyond its own table's span is refused against that span, not catenary.span_length.
+    const InputError e = error_of(edit("\"49 m\"]", "\"57 m\"]", tables));
+    EXPECT_EQ(e.key(), "catenary.droppers.span_tables[0].positions[2]");
+    EXPECT_NE(std::string(e.what()).find("span length 54 m"), std::string::npos) << e.what();
+    // The single table with dropper lengths.
+    const Case b = parse_case(edit("    stiffness: \"100 kN/m\"\n", "    lengths: [\"1 m\", \"0.9 m\", \"0.8 m\", "
+                                   "\"0.75 m\", \"0.7 m\", \"0.75 m\", \"0.8 m\", \"0.9 m\", \"1 m\"]\n    stiffness: \"100 kN/m\"\n"),
+                              "lengths.yaml");
+    EXPECT_EQ(b.catenary.droppers.lengths.size(), 9u);
+    expect_round_trip(b);
+    EXPECT_EQ(error_of(edit("    stiffness: \"100 kN/m\"\n", "    lengths: [\"1 m\"]\n    stiffness: \"100 kN/m\"\n")).key(),
+              "catenary.droppers.lengths");
 }
 
 // A clothoid or straight after a right curve takes the curve's direction unless told, so its
