@@ -24,7 +24,7 @@ track:
   gauge: "1.5 m"                       # [A] distance of the rails' contact points (standard gauge + railhead)
 catenary:
   spans: 41                            # [A] 41 spans laid from the rules (about 2.3 km), plus entry and exit spans
-  span_length: "55 m"                  # normalised span of the dropper table below (positions scale with each span)
+  span_length: "55 m"                  # [A] nominal span: with span_tables and rules it only sets the end ties' stiffness EA/L
   contact_wire_height: "5.3 m"         # [V] Table 16.2
   encumbrance: "1.25 m"                # [V] Table 16.2
   layout:
@@ -62,8 +62,18 @@ catenary:
     youngs_modulus: "97 GPa"
     claw_mass: "0.165 kg"
   droppers:
-    # [A] the benchmark's 9 droppers on its 55 m span, scaled to each span (Eq. 16.3); [V] no pre-sag (§16.6.1).
-    positions: ["4.5 m", "10.25 m", "16.0 m", "21.75 m", "27.5 m", "33.25 m", "39.0 m", "44.75 m", "50.5 m"]
+    # One span table per normalised span the rules lay (52, 54, 56, 58 and 60 m); each span takes
+    # the table of its length, stretched to its chord (Eq. 16.3). [V] no pre-sag (§16.6.1). [A] the
+    # network's tables are not published: drawn as the benchmark's (Table 14.2), the first and last
+    # droppers 4.5 m from the supports and the others evenly between them, as few as keep them at
+    # most 6 m apart (the benchmark's 5.75 m, rounded up): 9 droppers up to 56 m, 10 above. No
+    # dropper lengths: the initialisation finds them (railcosim check prints the range of tensions).
+    span_tables:
+      - { span_length: "52 m", positions: ["4.5 m", "9.875 m", "15.25 m", "20.625 m", "26 m", "31.375 m", "36.75 m", "42.125 m", "47.5 m"] }
+      - { span_length: "54 m", positions: ["4.5 m", "10.125 m", "15.75 m", "21.375 m", "27 m", "32.625 m", "38.25 m", "43.875 m", "49.5 m"] }
+      - { span_length: "56 m", positions: ["4.5 m", "10.375 m", "16.25 m", "22.125 m", "28 m", "33.875 m", "39.75 m", "45.625 m", "51.5 m"] }
+      - { span_length: "58 m", positions: ["4.5 m", "9.9444 m", "15.3889 m", "20.8333 m", "26.2778 m", "31.7222 m", "37.1667 m", "42.6111 m", "48.0556 m", "53.5 m"] }
+      - { span_length: "60 m", positions: ["4.5 m", "10.1667 m", "15.8333 m", "21.5 m", "27.1667 m", "32.8333 m", "38.5 m", "44.1667 m", "49.8333 m", "55.5 m"] }
     axial_stiffness: "200 kN"
     compression_stiffness_ratio: 0
     mass_per_length: "0.117 kg/m"

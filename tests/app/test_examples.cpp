@@ -1,10 +1,12 @@
 // The example cases run end to end (DESIGN.md §3, "examples are documentation").
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <vector>
 
 #include "cli_runner.hpp"
 
@@ -109,4 +111,22 @@ TEST(Examples, FullMultibodyPantographOnTheBenchmarkCatenary) {
                 p["mean_N"].get<double>(), p["std_N"].get<double>(), p["max_N"].get<double>(), p["min_N"].get<double>(),
                 p["loss_of_contact_percent"].get<double>(), 1e3 * p["max_uplift_at_support_m"].get<double>());
     std::filesystem::remove_all(dir);
+}
+
+// Every example case under examples/ passes `railcosim check`: it loads, its catenary is laid out
+// and initialised to within the 0.1 mm of the design, so no example rots unnoticed between the
+// (long) runs that the tests above and the docs make of some of them.
+TEST(Examples, EveryExampleCasePassesCheck) {
+    namespace fs = std::filesystem;
+    std::vector<fs::path> cases;
+    for (const auto& e : fs::recursive_directory_iterator(source("examples")))
+        if (e.is_regular_file() && e.path().extension() == ".yaml") cases.push_back(e.path());
+    std::sort(cases.begin(), cases.end());
+    ASSERT_GE(cases.size(), 20u);
+    for (const fs::path& p : cases) {
+        SCOPED_TRACE(p.string());
+        const auto r = run_cli("check " + p.string());
+        EXPECT_EQ(r.status, 0) << r.err;
+        EXPECT_NE(r.out.find("(limit 0.1 mm)"), std::string::npos) << r.out;
+    }
 }
