@@ -11,7 +11,7 @@
 #
 # `railcosim check` flags this layout, and that is the point of the check. At the inner supports
 # of the 6000 m curve the 7000 m row's (+240, −50) mm leaves the steady arm about 20 N of lateral
-# force, so it stands at about 69°, a stiff spot (thesis §16.6.2; limits quoted there: ≥ 80 N,
+# force, so it stands at about 68°, a stiff spot (thesis §16.6.2; limits quoted there: ≥ 80 N,
 # ≤ 20°). By hand: the curve's pull T·L/R = 20 kN × 56 m / 6000 m ≈ 187 N against the stagger's
 # 2T(0.24 + 0.05)/L ≈ 207 N. Table 16.1's rows carry no such requisite. `check --supports` lists
 # every arm.
