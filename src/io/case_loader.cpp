@@ -456,10 +456,11 @@ WireConfig read_wire(const Ctx& ctx, const Field& f) {
 
 // The dropper lists of one span table (positions, presag, lengths) from map m, for a span of
 // normalised length span_length.
-SpanTableConfig read_span_lists(const Ctx& ctx, const Map& m, double span_length, double encumbrance) {
+SpanTableConfig read_span_lists(const Ctx& ctx, const Map& m, double span_length, double encumbrance,
+                                const std::string& positions_hint) {
     SpanTableConfig t;
     t.span_length = span_length;
-    const Field& pf = m.require("positions");
+    const Field& pf = m.require("positions", positions_hint);
     const auto pos = sequence(ctx, pf, "a list of dropper positions such as [\"5 m\", \"10.5 m\"]");
     if (pos.empty()) ctx.fail(pf.line(), pf.path, "needs at least one dropper position");
     for (std::size_t i = 0; i < pos.size(); ++i) {
@@ -525,10 +526,12 @@ DropperConfig read_droppers(const Ctx& ctx, const Field& f, double span_length, 
                 check(ctx, lf, l_span > d.span_tables.back().span_length,
                       "span tables must be in order of increasing span_length (the previous table is for " +
                           num(d.span_tables.back().span_length) + " m)");
-            d.span_tables.push_back(read_span_lists(ctx, tm, l_span, encumbrance));
+            d.span_tables.push_back(read_span_lists(ctx, tm, l_span, encumbrance, "the dropper positions of this table"));
         }
     } else {
-        SpanTableConfig t = read_span_lists(ctx, m, span_length, encumbrance);
+        SpanTableConfig t = read_span_lists(ctx, m, span_length, encumbrance,
+                                            "the dropper positions of the span, or span_tables: one table per "
+                                            "normalised span");
         d.positions = std::move(t.positions);
         d.presag = std::move(t.presag);
         d.lengths = std::move(t.lengths);

@@ -188,19 +188,33 @@ struct Layout {
 };
 
 // The span tables of the design: droppers.span_tables, or the single table at catenary.span_length.
+// The loader keeps the tables consistent; a hand-made config must too.
 std::vector<SpanTableConfig> design_span_tables(const CatenaryConfig& c) {
-    if (!c.droppers.span_tables.empty()) return c.droppers.span_tables;
-    SpanTableConfig t;
-    t.span_length = c.span_length;
-    t.positions = c.droppers.positions;
-    t.presag = c.droppers.presag;
-    t.lengths = c.droppers.lengths;
-    t.source = c.droppers.source;
-    return {t};
+    std::vector<SpanTableConfig> tables = c.droppers.span_tables;
+    if (tables.empty()) {
+        SpanTableConfig t;
+        t.span_length = c.span_length;
+        t.positions = c.droppers.positions;
+        t.presag = c.droppers.presag;
+        t.lengths = c.droppers.lengths;
+        t.source = c.droppers.source;
+        tables.push_back(std::move(t));
+    } else {
+        RAILCOSIM_CHECK(c.droppers.positions.empty() && c.droppers.presag.empty() && c.droppers.lengths.empty(),
+                        "droppers: give span_tables or the single table (positions), not both");
+    }
+    for (const SpanTableConfig& t : tables) {
+        RAILCOSIM_CHECK(t.span_length > 0.0, "span table: span_length > 0");
+        RAILCOSIM_CHECK(t.presag.empty() || t.presag.size() == t.positions.size(), "span table: one pre-sag per dropper");
+        RAILCOSIM_CHECK(t.lengths.empty() || t.lengths.size() == t.positions.size(), "span table: one length per dropper");
+    }
+    return tables;
 }
 
 // The span table for the span from s0 to s1 along the track: the one whose normalised span is
-// nearest the span's track length. The single table serves every span (Eq. 16.3 stretches it); with
+// nearest the span's track length; a span exactly halfway between two tables takes the shorter [A:
+// either serves, and the choice must be fixed for runs to repeat]. The single table serves every
+// span (Eq. 16.3 stretches it); with
 // span tables the span must lie within kSpanTableReach of its table [A: the stretch of Eq. 16.3 is
 // meant for the few per cent between a curve's chord and its normalised span, not for carrying a
 // table to a different span design, whose dropper count and pre-sag would differ].
@@ -215,7 +229,8 @@ const SpanTableConfig& table_for_span(const CatenaryConfig& c, const std::vector
     if (!c.droppers.span_tables.empty() && std::abs(best->span_length - L) > kSpanTableReach * best->span_length + 1e-9) {
         std::string have;
         for (const SpanTableConfig& t : tables) have += (have.empty() ? "" : ", ") + fmt::format("{:g} m", t.span_length);
-        throw InputError(c.droppers.source.file, c.droppers.source.line, c.droppers.source.key + ".span_tables",
+        const SourceRef& at = tables.front().source;  // the first table: where the list stands in the file
+        throw InputError(at.file, at.line, c.droppers.source.key + ".span_tables",
                          fmt::format("the span from {:.2f} m to {:.2f} m is {:.2f} m long and the nearest span table is "
                                      "for {:g} m, more than {:g} % away (tables: {}): add a span table for this span "
                                      "length",
@@ -582,6 +597,13 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     const double g = 9.80665;
     const Layout lay = make_layout(c, track, g);
     const std::size_t ndrop = lay.dropper_s.size();
+    // Design dropper lengths only start the messenger geometry: a poor start is a likely cause when
+    // the initialisation does not converge.
+    bool given_lengths = false;
+    for (double l : lay.dropper_design_length) given_lengths = given_lengths || std::isfinite(l);
+    const std::string lengths_hint =
+        given_lengths ? "; the design dropper lengths (catenary.droppers lengths) start the messenger geometry: check them"
+                      : "";
     if (ndrop == 0) throw InputError(c.droppers.source.file, c.droppers.source.line, "catenary.droppers.positions",
                                      "a catenary needs at least one dropper per span");
 
@@ -644,7 +666,9 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         for (int inner = 0;; ++inner) {
             const Eigen::VectorXd r = residual(b, sys, u, 0);
             if (r.lpNorm<Eigen::Infinity>() < 1e-10) break;
-            if (inner >= 20) throw NumericalError("catenary initialisation: the dropper pre-stress iteration does not converge");
+            if (inner >= 20)
+                throw NumericalError("catenary initialisation: the dropper pre-stress iteration does not converge" +
+                                     lengths_hint);
             const Eigen::VectorXd dT = J_lu.solve(-r);
             if (!dT.allFinite()) throw NumericalError("catenary initialisation: singular dropper system");
             T0 += dT;
@@ -673,7 +697,7 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         if (move < 1e-5) break;
         if (iter >= 20)
             throw NumericalError(fmt::format("catenary initialisation: the messenger still moves {:.3g} mm vertically after {} "
-                                             "mesh updates", move * 1e3, iter));
+                                             "mesh updates{}", move * 1e3, iter, lengths_hint));
     }
     // Support reactions on the last solved geometry.
     std::vector<Eigen::Vector3d> cw_reac, mw_reac;

@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
+#include <regex>
 #include <vector>
 
 #include "cli_runner.hpp"
@@ -127,6 +128,11 @@ TEST(Examples, EveryExampleCasePassesCheck) {
         SCOPED_TRACE(p.string());
         const auto r = run_cli("check " + p.string());
         EXPECT_EQ(r.status, 0) << r.err;
-        EXPECT_NE(r.out.find("(limit 0.1 mm)"), std::string::npos) << r.out;
+        // "… deviation from design: 2.90e-03 mm at droppers, 1.65e-03 mm at supports (limit 0.1 mm) …"
+        std::smatch d;
+        ASSERT_TRUE(std::regex_search(r.out, d, std::regex(R"(([0-9.e+-]+) mm at droppers, ([0-9.e+-]+) mm at supports)")))
+            << r.out;
+        EXPECT_LT(std::stod(d[1].str()), 0.1) << "contact wire at the droppers, mm";
+        EXPECT_LT(std::stod(d[2].str()), 0.1) << "contact wire at the supports, mm";
     }
 }

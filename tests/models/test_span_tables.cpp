@@ -7,6 +7,7 @@
 // and examples/curve-insertion/r4000.yaml).
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstdio>
 #include <string>
@@ -17,6 +18,7 @@
 #include "fem/solver.hpp"
 #include "geometry/curved_track.hpp"
 #include "geometry/track.hpp"
+#include "app/pipeline.hpp"
 #include "io/case_loader.hpp"
 #include "models/catenary.hpp"
 
@@ -128,13 +130,14 @@ TEST(SpanTables, SpanFarFromEveryTableIsAnInputError) {
     CatenaryConfig c = two_table_config();
     c.droppers.span_tables.erase(c.droppers.span_tables.begin());  // only the 55 m table is left
     c.droppers.source = {"line.yaml", 40, "catenary.droppers"};
+    c.droppers.span_tables.front().source = {"line.yaml", 42, "catenary.droppers.span_tables[0]"};
     try {
         models::build_catenary(c, curve_1500());
         FAIL() << "expected an InputError";
     } catch (const InputError& e) {
         const std::string what = e.what();
         EXPECT_EQ(e.key(), "catenary.droppers.span_tables");
-        EXPECT_NE(what.find("line.yaml"), std::string::npos) << what;
+        EXPECT_NE(what.find("line.yaml:42"), std::string::npos) << what << " (the line of the first table)";
         EXPECT_NE(what.find("48.00 m long"), std::string::npos) << what;
         EXPECT_NE(what.find("tables: 55 m"), std::string::npos) << what;
     }
@@ -179,5 +182,44 @@ TEST(SpanTables, BenchmarkDropperLengthsAgainstTable14_2) {
     // from (docs/theory.md, span tables).
     for (std::size_t j = 0; j < table.size(); ++j)
         EXPECT_NEAR(a.dropper_length_m[first + j] - table[j], offset, 1.5e-3) << "dropper " << j + 1;
-    EXPECT_NEAR(std::abs(a.init.max_dropper_length_difference_m), worst, 0.02) << "the report covers every span";
+    EXPECT_GT(worst, 0.0);
+    // The reported largest difference is the largest over every dropper of the line, and where it is.
+    std::size_t at = 0;
+    for (std::size_t i = 0; i < a.dropper_length_m.size(); ++i)
+        if (std::abs(a.dropper_length_m[i] - a.dropper_design_length_m[i]) >
+            std::abs(a.dropper_length_m[at] - a.dropper_design_length_m[at]))
+            at = i;
+    EXPECT_DOUBLE_EQ(a.init.max_dropper_length_difference_m, a.dropper_length_m[at] - a.dropper_design_length_m[at]);
+    EXPECT_DOUBLE_EQ(a.init.max_dropper_length_difference_s, a.dropper_s[at]);
+    EXPECT_FALSE(std::isfinite(b.init.max_dropper_length_difference_m)) << "no lengths given, none reported";
+}
+
+// On a line with two sections (examples/two-curves/line.yaml: rules lay 52–60 m spans, five span
+// tables, a three-span overlap) every span of the grid takes the table of its length, once, and
+// carries that table's droppers: twice in the overlap's spans, where both sections' wires run.
+TEST(SpanTables, TwoSectionLineTakesTheNearestTableInEverySpan) {
+    const Case c = io::load_case(std::string(RAILCOSIM_SOURCE_DIR) + "/examples/two-curves/line.yaml");
+    const auto track = app::make_track(c);
+    const models::CatenaryModel m = models::build_catenary(c.catenary, *track);
+    const auto& tables = c.catenary.droppers.span_tables;
+    ASSERT_EQ(tables.size(), 5u);
+    const std::size_t spans = m.support_s.size() - 1;
+    ASSERT_EQ(m.span_table_m.size(), spans);
+    int doubled = 0;
+    for (std::size_t k = 0; k < spans; ++k) {
+        const double L = m.support_s[k + 1] - m.support_s[k];
+        const SpanTableConfig* nearest = &tables.front();
+        for (const SpanTableConfig& t : tables)
+            if (std::abs(t.span_length - L) < std::abs(nearest->span_length - L)) nearest = &t;
+        EXPECT_EQ(m.span_table_m[k], nearest->span_length) << "span " << k << " of " << L << " m";
+        // Here the rules lay only their rows' max_span (52–60 m), and each has a table of its own.
+        EXPECT_EQ(nearest->span_length, L) << "span " << k;
+        const auto n = static_cast<long>(std::count_if(m.dropper_s.begin(), m.dropper_s.end(), [&](double s) {
+            return s > m.support_s[k] && s < m.support_s[k + 1];
+        }));
+        const auto per = static_cast<long>(nearest->positions.size());
+        EXPECT_TRUE(n == per || n == 2 * per) << "span " << k << ": " << n << " droppers for a table of " << per;
+        doubled += n == 2 * per ? 1 : 0;
+    }
+    EXPECT_EQ(doubled, c.catenary.sections.overlap_spans) << "one overlap between the two sections";
 }
