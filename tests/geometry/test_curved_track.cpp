@@ -1,6 +1,7 @@
 #include "geometry/curved_track.hpp"
 
 #include "geometry/track.hpp"
+#include "frame_checks.hpp"
 
 #include <gtest/gtest.h>
 
@@ -14,12 +15,9 @@ using railcosim::geometry::StraightTrack;
 using railcosim::geometry::TrackFrame;
 using railcosim::geometry::TrackSample;
 using Kind = railcosim::geometry::Segment::Kind;
+using railcosim::geometry::testing::orthonormality_error;
 
 namespace {
-
-double orthonormality_error(const Eigen::Matrix3d& R) {
-    return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-}
 
 CurvedTrack mixed_line() {
     // straight – clothoid with cant ramp – arc with cant – clothoid out – straight, on grades.

@@ -4,6 +4,7 @@
 #include "geometry/curved_track.hpp"
 
 #include "realistic_line.hpp"
+#include "frame_checks.hpp"
 
 #include <gtest/gtest.h>
 
@@ -18,12 +19,9 @@ using railcosim::geometry::Segment;
 using railcosim::geometry::TrackFrame;
 using railcosim::geometry::TrackSample;
 using Kind = railcosim::geometry::Segment::Kind;
+using railcosim::geometry::testing::orthonormality_error;
 
 namespace {
-
-double orthonormality_error(const Eigen::Matrix3d& R) {
-    return (R.transpose() * R - Eigen::Matrix3d::Identity()).cwiseAbs().maxCoeff();
-}
 
 // Radius of the circle through three points: abc / (4·area).
 double circumradius(const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
