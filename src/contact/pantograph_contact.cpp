@@ -36,6 +36,7 @@ WireContact::WireContact(const fem::FeModel& model, const fem::FeSystem& sys, st
         e.p_j0 = model.nodes[static_cast<std::size_t>(beam.j)].p0_W;
         e.L = (e.p_j0 - e.p_i0).norm();
         e.R_WL = fem::beam_local_frame(e.p_i0, e.p_j0, beam.v_ref_W);
+        e.mid0 = 0.5 * (e.p_i0 + e.p_j0);
         elements_.push_back(e);
     }
 }
@@ -85,13 +86,28 @@ bool WireContact::intersect(const Element& e, const Eigen::VectorXd& d, const St
 int WireContact::search(const Eigen::VectorXd& d, const StripState& strip, const ContactMemory& memory,
                         bool within_strip, double& xi, double& lambda) const {
     const int ne = static_cast<int>(elements_.size());
+    // Elements whose undeformed midpoint lies, in the strip plane, farther from the strip centre
+    // than their half length plus kSearchReach cannot reach the strip (wire displacements in that
+    // plane are centimetres) and are skipped before the exact test. Without this, a wire that is
+    // nowhere over the strip (a section the pantograph has not reached) costs an exact test of every
+    // element at every evaluation. The order of the tests is unchanged, so the element found is too.
+    const Eigen::Vector3d& n = strip.n_W;
+    const Eigen::Vector3d centre = 0.5 * (strip.p_a_W + strip.p_b_W);
+    const double reach = 0.5 * (strip.p_b_W - strip.p_a_W).norm() + kSearchReach;
+    auto may_reach = [&](const Element& e) {
+        Eigen::Vector3d r = e.mid0 - centre;
+        r -= n.dot(r) * n;
+        const double limit = 0.5 * e.L + reach;
+        return r.squaredNorm() <= limit * limit;
+    };
     // Local search outwards from the last element: the strip moves at most a few elements per step.
     const int start = memory.last_element >= 0 ? memory.last_element : 0;
     for (int off = 0; off < ne; ++off) {
         for (int sgn : {1, -1}) {
             const int k = start + sgn * off;
             if (k < 0 || k >= ne || (off == 0 && sgn < 0)) continue;
-            if (intersect(elements_[static_cast<std::size_t>(k)], d, strip, within_strip, xi, lambda)) return k;
+            const Element& e = elements_[static_cast<std::size_t>(k)];
+            if (may_reach(e) && intersect(e, d, strip, within_strip, xi, lambda)) return k;
         }
     }
     return -1;

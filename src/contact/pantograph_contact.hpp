@@ -81,6 +81,7 @@ public:
                            const ContactMemory& memory) const;
     // Where the strip line, extended beyond the strip's ends, crosses the wire: the position of a
     // wire that is not over the strip (lambda_m < 0 or > the strip length), for events and records.
+    // Only crossings within kSearchReach (50 m) of the strip are found.
     // Geometry only: force_N = 0, in_contact = false, no nodal forces. element_found = false if
     // the line crosses the wire nowhere (e.g. a section that has not begun at this position).
     ContactResult locate(const Eigen::VectorXd& d, const StripState& strip, const ContactMemory& memory) const;
@@ -97,13 +98,16 @@ private:
         int beam;
         std::array<int, 12> dofs;
         Eigen::Vector3d p_i0, p_j0;
+        Eigen::Vector3d mid0;  // undeformed midpoint
         double L;
         Eigen::Matrix3d R_WL;
     };
     // within_strip: the crossing must lie on the strip segment a–b (false: anywhere on its line).
     bool intersect(const Element& e, const Eigen::VectorXd& d, const StripState& s, bool within_strip, double& xi,
                    double& lambda) const;
-    // Local search outwards from the memory's last element; the element index or −1.
+    // Local search outwards from the memory's last element; the element index or −1. Only elements
+    // within kSearchReach of the strip (in the strip plane) are tested.
+    static constexpr double kSearchReach = 50.0;  // m
     int search(const Eigen::VectorXd& d, const StripState& s, const ContactMemory& memory, bool within_strip,
                double& xi, double& lambda) const;
     const fem::FeSystem& sys_;

@@ -313,3 +313,19 @@ TEST(Contact, LocateFindsAWireBeyondTheStripEnds) {
     EXPECT_FALSE(mem.was_penetrating);
     EXPECT_EQ(mem.last_element, r.element);  // the search still starts where the wire was
 }
+
+// locate() looks only within WireContact's search reach (50 m in the strip plane): a wire whose
+// crossing with the strip's extended line lies 40 m from the strip is found, one 60 m away is not
+// (it is no wire that can have left this strip). evaluate() is unaffected: its crossing must lie
+// on the strip.
+TEST(Contact, LocateLooksWithinTheSearchReach) {
+    const WireFixture w = make_wire();
+    const WireContact wc(w.model, w.sys, w.chain, kRadius, penalty(5e4));
+    const VectorXd zero = VectorXd::Zero(w.sys.n);
+    const double pressed = 5.3 - kRadius + 1e-3;
+    const ContactResult near = wc.locate(zero, strip_at(3.3, pressed, 40.0), {});
+    ASSERT_TRUE(near.element_found);
+    EXPECT_NEAR(near.lambda_m, 0.5 * kStripLength - 40.0, 1e-9);
+    EXPECT_FALSE(wc.locate(zero, strip_at(3.3, pressed, 60.0), {}).element_found);
+    EXPECT_FALSE(wc.evaluate(zero, zero, strip_at(3.3, pressed, 40.0), {}).element_found);
+}
