@@ -36,7 +36,7 @@ TRACK = os.path.join(ROOT, "examples", "two-curves", "track.csv")
 # clothoid 150, straight 500, clothoid 150, R 2500 right 450, clothoid 150, straight 300.
 FORCE_YLIM = (-150.0, 900.0)
 STRETCHES = [("straight", 0, 300), ("transition", 300, 450), ("R 6000 m left", 450, 950),
-             ("transition", 950, 1100), ("straight (overlap 1156–1336 m)", 1100, 1600), ("transition", 1600, 1750),
+             ("transition", 950, 1100), ("straight (overlap 1096–1276 m)", 1100, 1600), ("transition", 1600, 1750),
              ("R 2500 m right", 1750, 2200), ("transition", 2200, 2350), ("straight", 2350, 2650)]
 
 
