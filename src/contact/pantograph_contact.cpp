@@ -113,22 +113,32 @@ int WireContact::search(const Eigen::VectorXd& d, const StripState& strip, const
     return -1;
 }
 
-ContactResult WireContact::evaluate(const Eigen::VectorXd& d, const Eigen::VectorXd& v, const StripState& strip,
-                                    const ContactMemory& memory) const {
-    ContactResult r;
+const WireContact::Element* WireContact::find(const Eigen::VectorXd& d, const StripState& strip,
+                                              const ContactMemory& memory, bool within_strip, ContactResult& r,
+                                              Eigen::Matrix<double, 3, 12>& N) const {
     double xi = 0.0, lambda = 0.0;
-    const int found = search(d, strip, memory, true, xi, lambda);
-    if (found < 0) return r;
+    const int found = search(d, strip, memory, within_strip, xi, lambda);
+    if (found < 0) return nullptr;
     const Element& e = elements_[static_cast<std::size_t>(found)];
     r.element_found = true;
     r.element = found;
     r.xi = xi;
     r.lambda_m = lambda;
     r.dofs = e.dofs;
-    const Eigen::Matrix<double, 3, 12> N = fem::beam_translation_shape_world(xi, e.L, e.R_WL);
-    const Eigen::Vector3d p_c0 = e.p_i0 + xi * (e.p_j0 - e.p_i0);                       // Eq. 7.4
-    r.p_wire_W = p_c0 + N * gather(e.dofs, d);                                           // Eq. 7.3
-    const Eigen::Vector3d v_c = N * gather(e.dofs, v);
+    N = fem::beam_translation_shape_world(xi, e.L, e.R_WL);
+    const Eigen::Vector3d p_c0 = e.p_i0 + xi * (e.p_j0 - e.p_i0);  // Eq. 7.4
+    r.p_wire_W = p_c0 + N * gather(e.dofs, d);                      // Eq. 7.3
+    return &e;
+}
+
+ContactResult WireContact::evaluate(const Eigen::VectorXd& d, const Eigen::VectorXd& v, const StripState& strip,
+                                    const ContactMemory& memory) const {
+    ContactResult r;
+    Eigen::Matrix<double, 3, 12> N;
+    const Element* found = find(d, strip, memory, true, r, N);
+    if (!found) return r;
+    const double lambda = r.lambda_m;
+    const Eigen::Vector3d v_c = N * gather(found->dofs, v);
     const Eigen::Vector3d ab = strip.p_b_W - strip.p_a_W;
     const double len = ab.norm();
     const double mu = std::clamp(lambda / len, 0.0, 1.0);
@@ -147,17 +157,9 @@ ContactResult WireContact::evaluate(const Eigen::VectorXd& d, const Eigen::Vecto
 
 ContactResult WireContact::locate(const Eigen::VectorXd& d, const StripState& strip, const ContactMemory& memory) const {
     ContactResult r;
-    double xi = 0.0, lambda = 0.0;
-    const int found = search(d, strip, memory, false, xi, lambda);
-    if (found < 0) return r;
-    const Element& e = elements_[static_cast<std::size_t>(found)];
-    r.element_found = true;
-    r.element = found;
-    r.xi = xi;
-    r.lambda_m = lambda;  // signed: < 0 beyond end a, > strip length beyond end b
-    r.dofs = e.dofs;
-    const Eigen::Matrix<double, 3, 12> N = fem::beam_translation_shape_world(xi, e.L, e.R_WL);
-    r.p_wire_W = e.p_i0 + xi * (e.p_j0 - e.p_i0) + N * gather(e.dofs, d);               // Eq. 7.3–7.4
+    Eigen::Matrix<double, 3, 12> N;
+    if (!find(d, strip, memory, false, r, N)) return r;  // r.lambda_m signed: < 0 beyond end a, > l beyond b
+    const double lambda = r.lambda_m;
     const Eigen::Vector3d ab = strip.p_b_W - strip.p_a_W;
     r.p_strip_W = strip.p_a_W + (lambda / ab.norm()) * ab;                               // on the line a–b, extended
     r.penetration_m = -(strip.n_W.dot(r.p_wire_W - r.p_strip_W) - radius_);

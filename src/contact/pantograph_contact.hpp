@@ -105,6 +105,10 @@ private:
     // within_strip: the crossing must lie on the strip segment a–b (false: anywhere on its line).
     bool intersect(const Element& e, const Eigen::VectorXd& d, const StripState& s, bool within_strip, double& xi,
                    double& lambda) const;
+    // The search, and on success the fields of r every result has (element, ξ, λ, DOFs, the wire
+    // point c, Eq. 7.3–7.4) and the shape functions N at ξ; the element found, or nullptr.
+    const Element* find(const Eigen::VectorXd& d, const StripState& strip, const ContactMemory& memory,
+                        bool within_strip, ContactResult& r, Eigen::Matrix<double, 3, 12>& N) const;
     // Local search outwards from the memory's last element; the element index or −1. Only elements
     // within kSearchReach of the strip (in the strip plane) are tested.
     static constexpr double kSearchReach = 50.0;  // m
