@@ -1,10 +1,39 @@
 #include "models/influence.hpp"
 
+#include <cmath>
+
 namespace railcosim::models {
+
+namespace {
+// Zero the entries of z below 2⁻¹⁰⁰·max|z| and return the ranges covering the others. Kept
+// entries less than kMergeGap apart share a range (the small entries between them stay): fewer,
+// longer ranges for the vectorised sums.
+std::vector<InfluenceColumns::Range> keep_significant(Eigen::VectorXd& z) {
+    constexpr int kMergeGap = 16;
+    const double cut = std::ldexp(z.cwiseAbs().maxCoeff(), -100);
+    std::vector<InfluenceColumns::Range> ranges;
+    const int n = static_cast<int>(z.size());
+    for (int i = 0; i < n; ++i) {
+        if (std::abs(z[i]) < cut || z[i] == 0.0) continue;  // a NaN is kept, and shows
+        if (!ranges.empty() && i - ranges.back().last < kMergeGap) {
+            ranges.back().last = i + 1;
+        } else {
+            ranges.push_back({i, i + 1});
+        }
+    }
+    int next = 0;  // zero everything outside the ranges
+    for (const InfluenceColumns::Range& r : ranges) {
+        for (int i = next; i < r.first; ++i) z[i] = 0.0;
+        next = r.last;
+    }
+    for (int i = next; i < n; ++i) z[i] = 0.0;
+    return ranges;
+}
+}  // namespace
 
 InfluenceColumns::InfluenceColumns(fem::Newmark& nm, const fem::SlackBars& bars, int n, int capacity)
     : nm_(nm), bars_(bars), n_(n), cols_(static_cast<std::size_t>(capacity), Eigen::VectorXd::Zero(n)),
-      key_of_slot_(static_cast<std::size_t>(capacity), -1), last_used_(static_cast<std::size_t>(capacity), -1),
+      ranges_(static_cast<std::size_t>(capacity)), key_of_slot_(static_cast<std::size_t>(capacity), -1), last_used_(static_cast<std::size_t>(capacity), -1),
       slot_of_key_(static_cast<std::size_t>(n) + bars.size(), -1), rhs_(Eigen::VectorXd::Zero(n)) {}
 
 int InfluenceColumns::slot(int key, long step) {
@@ -20,6 +49,7 @@ int InfluenceColumns::slot(int key, long step) {
     if (last_used_[static_cast<std::size_t>(s)] == step) {
         s = static_cast<int>(cols_.size());
         cols_.emplace_back(Eigen::VectorXd::Zero(n_));
+        ranges_.emplace_back();
         key_of_slot_.push_back(-1);
         last_used_.push_back(-1);
     }
@@ -36,6 +66,7 @@ int InfluenceColumns::slot(int key, long step) {
         }
     }
     nm_.apply_inverse(rhs_, cols_[us]);
+    ranges_[us] = keep_significant(cols_[us]);
     ++computed_;
     key_of_slot_[us] = key;
     slot_of_key_[static_cast<std::size_t>(key)] = s;

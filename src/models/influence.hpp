@@ -10,6 +10,14 @@
 // the nonlinear forces then only update the DOFs those forces read, and the full state is
 // assembled once at the end of the step. This is the same solution the thesis's iteration of
 // full solves (§5.3) converges to, at the cost of about one solve per step.
+//
+// Each column is local: A = M + γΔt C + βΔt² K is dominated by the mass at Δt = 0.25 ms, so a
+// unit load spreads over a few metres of wire within a step and z_j decays exponentially away
+// from it (|z| < 1e-16·max beyond some 15 m on the EN 50318 catenary). Entries below 2⁻¹⁰⁰·max|z|
+// (≈ 8e-31, far under the solve's own round-off) are set to zero, and the rest is kept as a few
+// index ranges: the step's sums over columns then touch ~10 % of the DOFs instead of all of them.
+// A dropped entry changes a sum by less than 2⁻¹⁰⁰ of the column's largest term, far below the
+// last bit of any state entry that moves.
 #pragma once
 
 #include <Eigen/Dense>
@@ -27,6 +35,10 @@ public:
     // Slot of the column for `key`, computing it if needed. Slots used in `step` are never evicted.
     int slot(int key, long step);
     const Eigen::VectorXd& column(int slot) const { return cols_[static_cast<std::size_t>(slot)]; }
+    // Index ranges [first, last) of the column's kept entries, increasing and disjoint; the column
+    // is exactly zero outside them.
+    struct Range { int first, last; };
+    const std::vector<Range>& ranges(int slot) const { return ranges_[static_cast<std::size_t>(slot)]; }
     long computed() const { return computed_; }
 
 private:
@@ -34,6 +46,7 @@ private:
     const fem::SlackBars& bars_;
     int n_;
     std::vector<Eigen::VectorXd> cols_;
+    std::vector<std::vector<Range>> ranges_;
     std::vector<int> key_of_slot_;
     std::vector<long> last_used_;
     std::vector<int> slot_of_key_;

@@ -535,7 +535,7 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     struct Active { int key; int slot; double coef; };
     std::vector<Active> active;                  // nonlinear force coefficients c_j, kept from step to step
     std::vector<std::pair<int, double>> wanted;  // (key, coefficient) evaluated at the current trial state
-    std::vector<const double*> cols;             // active columns and coefficients, for the final assembly
+    std::vector<int> col_slots;                  // active columns and coefficients, for the final assembly
     std::vector<double> coefs;
     Eigen::VectorXd a0(n), f_nl_prev = Eigen::VectorXd::Zero(n);
     fem::FeState state, cur;
@@ -553,7 +553,15 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
             if (c.coef == 0.0) continue;
             const double* z = influence.column(c.slot).data();
             const double cw = c.coef * w_nl;
-            for (std::size_t i = 0; i < interest.size(); ++i) acc[i] += z[interest[i]] * cw;
+            // Only the interest DOFs inside the column's ranges: it is zero elsewhere.
+            auto from = interest.begin();
+            for (const InfluenceColumns::Range& r : influence.ranges(c.slot)) {
+                from = std::lower_bound(from, interest.end(), r.first);
+                for (; from != interest.end() && *from < r.last; ++from) {
+                    const auto i = static_cast<std::size_t>(from - interest.begin());
+                    acc[i] += z[*from] * cw;
+                }
+            }
         }
         double change = 0.0;
         for (std::size_t i = 0; i < interest.size(); ++i) {
@@ -801,22 +809,24 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         // Assemble the full state once, in one pass: a = a0 + Σ z_j c_j, then d and v (Eq. 11.7–11.8),
         // watching for divergence; then drop the forces that are gone.
         std::erase_if(active, [](const Active& c) { return c.coef == 0.0; });
-        cols.clear();
+        col_slots.clear();
         coefs.clear();
         for (const Active& c : active) {
-            cols.push_back(influence.column(c.slot).data());
+            col_slots.push_back(c.slot);
             coefs.push_back(c.coef);
         }
         double d_max = 0.0;
         {
-            // Column by column (vectorised axpy on restrict pointers), then d and v in one pass.
+            // Column by column over each column's ranges (vectorised axpy on restrict pointers),
+            // then d and v in one pass.
             const int nn = n;
             double* __restrict ca = cur.a.data();
             std::copy(a0.data(), a0.data() + nn, ca);
-            for (std::size_t j = 0; j < cols.size(); ++j) {
-                const double* __restrict z = cols[j];
+            for (std::size_t j = 0; j < col_slots.size(); ++j) {
+                const double* __restrict z = influence.column(col_slots[j]).data();
                 const double cj = coefs[j] * w_nl;
-                for (int i = 0; i < nn; ++i) ca[i] += cj * z[i];
+                for (const InfluenceColumns::Range& r : influence.ranges(col_slots[j]))
+                    for (int i = r.first; i < r.last; ++i) ca[i] += cj * z[i];
             }
             const double* __restrict pd = nm.predicted_d().data();
             const double* __restrict pv = nm.predicted_v().data();
