@@ -522,6 +522,7 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     for (std::size_t b = 0; b < slack.size(); ++b)
         for (int a : slack.dofs(b))
             if (a >= 0 && mark[static_cast<std::size_t>(a)] != -2) { mark[static_cast<std::size_t>(a)] = -2; bar_dofs.push_back(a); }
+    std::sort(bar_dofs.begin(), bar_dofs.end());
     long generation = 0;
     auto add_window = [&](std::size_t w, int element) {
         const contact::WireContact& wire = wires[w];
@@ -531,6 +532,13 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
                     mark[static_cast<std::size_t>(a)] = generation;
                     interest.push_back(a);
                 }
+    };
+    // Keep `interest` sorted: its entries from `sorted_end` on were appended by add_window (the
+    // dropper DOFs before them are sorted once, above).
+    auto sort_interest = [&](std::size_t sorted_end) {
+        const auto mid = interest.begin() + static_cast<std::ptrdiff_t>(sorted_end);
+        std::sort(mid, interest.end());
+        std::inplace_merge(interest.begin(), mid, interest.end());
     };
     struct Active { int key; int slot; double coef; };
     std::vector<Active> active;                  // nonlinear force coefficients c_j, kept from step to step
@@ -735,7 +743,7 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
             interest.assign(bar_dofs.begin(), bar_dofs.end());
             for (std::size_t k = 0; k < np * nw; ++k)
                 if (memory[k].last_element >= 0) add_window(k % nw, memory[k].last_element);  // wires ever found
-            std::sort(interest.begin(), interest.end());
+            sort_interest(bar_dofs.size());
             refresh();
             wanted.clear();
             for (std::size_t p = 0; p < np; ++p) {
@@ -745,8 +753,9 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
                     const std::size_t k = pair_index(p, w);
                     contact_res[k] = wires[w].evaluate(cur.d, cur.v, strip, memory[k]);
                     if (contact_res[k].element_found && std::abs(contact_res[k].element - memory[k].last_element) > 2) {
+                        const std::size_t sorted_end = interest.size();
                         add_window(w, contact_res[k].element);  // moved beyond the refreshed window: refresh and redo
-                        std::sort(interest.begin(), interest.end());
+                        sort_interest(sorted_end);
                         refresh();
                         contact_res[k] = wires[w].evaluate(cur.d, cur.v, strip, memory[k]);
                     }
