@@ -21,6 +21,15 @@
 namespace railcosim::models {
 namespace {
 
+// Entries of x with |x| > limit or not finite (the comparison is false for NaN): a counting loop,
+// which the compiler vectorises.
+long count_beyond(const Eigen::VectorXd& x, double limit) {
+    const double* __restrict p = x.data();
+    long count = 0;
+    for (Eigen::Index i = 0; i < x.size(); ++i) count += !(std::abs(p[i]) <= limit);
+    return count;
+}
+
 contact::ContactLaw contact_law(const ContactConfig& c) {
     contact::ContactLaw law;
     law.kind = c.model == "hertz" ? contact::ContactLaw::Kind::Hertz : contact::ContactLaw::Kind::Penalty;
@@ -545,6 +554,7 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     std::vector<std::pair<int, double>> wanted;  // (key, coefficient) evaluated at the current trial state
     std::vector<int> col_slots;                  // active columns and coefficients, for the final assembly
     std::vector<double> coefs;
+    std::vector<InfluenceColumns::Range> spans;  // the union of their ranges
     Eigen::VectorXd a0(n), f_nl_prev = Eigen::VectorXd::Zero(n);
     fem::FeState state, cur;
     state.resize(n);
@@ -824,13 +834,28 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
             col_slots.push_back(c.slot);
             coefs.push_back(c.coef);
         }
-        double d_max = 0.0;
+        bool diverged = false;
         {
-            // Column by column over each column's ranges (vectorised axpy on restrict pointers),
-            // then d and v in one pass.
-            const int nn = n;
+            // The state outside the final columns' ranges is already the step's: solve_base
+            // completed d and v from a0 there, and the columns are zero there. Inside, the
+            // acceleration is a0 + Σ z_j c_j, summed column by column in the order of `active` (the
+            // order of refresh, so the interest DOFs get the same bits), then d and v.
+            spans.clear();
+            for (int slot : col_slots)
+                for (const InfluenceColumns::Range& r : influence.ranges(slot)) spans.push_back(r);
+            std::sort(spans.begin(), spans.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
+            std::size_t kept = 0;  // merge overlapping ranges into disjoint ones
+            for (const InfluenceColumns::Range& r : spans) {
+                if (kept > 0 && r.first <= spans[kept - 1].last) {
+                    spans[kept - 1].last = std::max(spans[kept - 1].last, r.last);
+                } else {
+                    spans[kept++] = r;
+                }
+            }
+            spans.resize(kept);
             double* __restrict ca = cur.a.data();
-            std::copy(a0.data(), a0.data() + nn, ca);
+            const double* __restrict pa = a0.data();
+            for (const InfluenceColumns::Range& r : spans) std::copy(pa + r.first, pa + r.last, ca + r.first);
             for (std::size_t j = 0; j < col_slots.size(); ++j) {
                 const double* __restrict z = influence.column(col_slots[j]).data();
                 const double cj = coefs[j] * w_nl;
@@ -841,15 +866,15 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
             const double* __restrict pv = nm.predicted_v().data();
             double* __restrict cd = cur.d.data();
             double* __restrict cv = cur.v.data();
-            for (int i = 0; i < nn; ++i) {
-                cd[i] = pd[i] + bdt2 * ca[i];
-                cv[i] = pv[i] + gdt * ca[i];
-                d_max = std::max(d_max, std::abs(cd[i]));
-            }
-            if (!std::isfinite(d_max) || !cur.d.allFinite()) d_max = std::numeric_limits<double>::infinity();
+            for (const InfluenceColumns::Range& r : spans)
+                for (int i = r.first; i < r.last; ++i) {
+                    cd[i] = pd[i] + bdt2 * ca[i];
+                    cv[i] = pv[i] + gdt * ca[i];
+                }
+            diverged = count_beyond(cur.d, 10.0) > 0;
         }
         cur.t = nm.next_time();
-        if (!(d_max <= 10.0)) {
+        if (diverged) {
             res.stop_reason = fmt::format(
                 "the catenary state diverged at t = {:.4f} s (pantograph at s = {:.2f} m): displacements are not finite "
                 "or exceed 10 m. Try a smaller time step, check the tensions and the contact stiffness",
