@@ -24,6 +24,7 @@ VARIANTS = {
                                            ('mass: "1 kg" ', 'mass: "0 kg" ')],
     "steady arm 1.2 m long": [('length: "1.0 m"', 'length: "1.2 m"')],
     "rigid messenger supports": [('vertical_stiffness: "50 kN/m"', 'vertical_stiffness: "0 kN/m"')],
+    "messenger supports pinned along the track": [('    longitudinal_stiffness: "0 N/m"\n', '')],
     "pre-sag 30 mm (parabolic)": [PRESAG30],
     "static force 115 N": [('static_force: "120 N"', 'static_force: "115 N"')],
 }

@@ -41,6 +41,11 @@ catenary:
     registration_mass: "0 kg"          # [A] clamp mass included in the arm
   messenger_support:
     vertical_stiffness: "50 kN/m"      # [A] secondary source (flexibility of the cantilever)
+    # [A] free along the track. The standard's support is a vertical spring only: its reference
+    # models are planar, with no axial wire mechanics, and real cantilevers swivel about their
+    # mast hinges. Pinned along the track, each sagged messenger span would stiffen as an elastic
+    # cable anchored at both ends (docs/validation.md, "messenger supports along the track").
+    longitudinal_stiffness: "0 N/m"
   damping: { alpha: "0 1/s", beta: "0 s" }   # [V] the standard specifies no catenary damping
   ends:
     # [A] the standard leaves the ends open. Absorbing terminations: each wire end has the

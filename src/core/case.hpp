@@ -110,6 +110,9 @@ struct SteadyArmConfig {
 
 struct MessengerSupportConfig {
     double vertical_stiffness = 0.0;   // N/m; 0 means pinned (rigid)
+    // N/m along the track (the cantilever's swivel, thesis Fig. 5.7). Not given: pinned along and
+    // across the track. Given (0 = free): a spring along the track, rigid across it.
+    std::optional<double> longitudinal_stiffness;
     double vertical_damping = 0.0;     // N·s/m (only with a vertical spring; a pinned support has none)
     double mass = 0.0;                 // kg, lumped at the messenger support node (clamp)
 };

@@ -628,8 +628,10 @@ void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
         opt_non_negative(ctx, s, "registration_mass", dim::mass, c.steady_arm.registration_mass);
     }
     if (const Field* x = m.find("messenger_support")) {
-        Map s(ctx, *x, {"vertical_stiffness", "vertical_damping", "mass"});
+        Map s(ctx, *x, {"vertical_stiffness", "vertical_damping", "longitudinal_stiffness", "mass"});
         opt_non_negative(ctx, s, "vertical_stiffness", dim::stiffness, c.messenger_support.vertical_stiffness);
+        if (const Field* f = s.find("longitudinal_stiffness"))
+            c.messenger_support.longitudinal_stiffness = non_negative(ctx, *f, dim::stiffness);
         opt_non_negative(ctx, s, "vertical_damping", dim::damping, c.messenger_support.vertical_damping);
         opt_non_negative(ctx, s, "mass", dim::mass, c.messenger_support.mass);
     }
@@ -1136,6 +1138,8 @@ std::string write_case(const Case& c) {
     e << Key << "messenger_support" << Value << BeginMap;
     e << Key << "vertical_stiffness" << Value << q(k.messenger_support.vertical_stiffness, "kN/m");
     e << Key << "vertical_damping" << Value << q(k.messenger_support.vertical_damping, "N*s/m");
+    if (k.messenger_support.longitudinal_stiffness)
+        e << Key << "longitudinal_stiffness" << Value << q(*k.messenger_support.longitudinal_stiffness, "kN/m");
     e << Key << "mass" << Value << q(k.messenger_support.mass, "kg");
     e << EndMap;
     e << Key << "damping" << Value << BeginMap;

@@ -15,6 +15,12 @@ namespace {
 // Damping groups of the catenary model (index into FeModel::damping_groups).
 enum Group : int { kGlobal = 0, kContactWire = 1, kMessengerWire = 2, kDroppers = 3, kSteadyArms = 4 };
 
+// Across the track a messenger support with a longitudinal spring is held by a spring this stiff
+// [A]: rigid in effect, some 10⁴ times the messenger's own lateral stiffness between nodes (T/l_e
+// ≈ 3·10⁴ N/m), and still well conditioned in A = M + βΔt² K (βΔt² k ≈ 16 kg at Δt = 0.25 ms).
+// A spring, not a pin, because across the track is a world direction only on straight track.
+constexpr double kRigidLateralSupport_N_per_m = 1.0e9;
+
 struct AttachPoint {
     double s;             // track position
     Eigen::Vector3d p_W;  // design position of the wire there
@@ -541,9 +547,32 @@ std::vector<SteadyArmInfo> add_supports(const CatenaryConfig& c, const Layout& l
             for (int i = 0; i < 3; ++i) hold.preload[static_cast<std::size_t>(i)] = along[i];
             fe.springs.push_back(hold);
         }
-        // Messenger support: pinned along and across the track, vertical spring pre-loaded with the
-        // vertical reaction (0 stiffness: pinned).
-        if (c.messenger_support.vertical_stiffness > 0.0) {
+        // Messenger support: vertical spring pre-loaded with the vertical reaction (0 stiffness:
+        // pinned). Along and across the track: pinned; or, with a longitudinal stiffness (thesis
+        // Fig. 5.7, the cantilever swivels about its mast hinges), a spring along the track and a
+        // rigid one across it, pre-loaded with the horizontal reaction, so the static state stays
+        // the initialised one. The line ends keep their pins: they anchor the messenger.
+        const auto& k_long = c.messenger_support.longitudinal_stiffness;
+        if (k_long && !end) {
+            const bool vertical_spring = c.messenger_support.vertical_stiffness > 0.0;
+            if (!vertical_spring) fe.constraints.push_back({mw, {false, false, true, false, false, false}});
+            fem::SpringDamper h;
+            h.i = mw;
+            const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
+            const Eigen::Vector3d across = up.cross(t).normalized();  // horizontal, left
+            h.R_WS.col(0) = across.cross(up);                        // horizontal, along the track
+            h.R_WS.col(1) = across;
+            h.R_WS.col(2) = up;
+            if (h.R_WS.isIdentity(1e-15)) h.R_WS.setIdentity();  // exactly world axes: the diagonal form
+            h.stiffness[0] = *k_long;
+            h.stiffness[1] = kRigidLateralSupport_N_per_m;
+            h.stiffness[2] = c.messenger_support.vertical_stiffness;
+            h.damping[2] = vertical_spring ? c.messenger_support.vertical_damping : 0.0;
+            h.preload[0] = mw_reaction[k][0];
+            h.preload[1] = mw_reaction[k][1];
+            h.preload[2] = vertical_spring ? mw_reaction[k][2] : 0.0;
+            fe.springs.push_back(h);
+        } else if (c.messenger_support.vertical_stiffness > 0.0) {
             fe.constraints.push_back({mw, {true, true, false, false, false, false}});
             fem::SpringDamper s;
             s.i = mw;

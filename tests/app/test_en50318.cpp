@@ -21,8 +21,10 @@
 
 namespace {
 const std::set<std::pair<std::string, std::string>> kKnownOutOfRange = {
-    {"250kmh", "standard deviation"},  {"250kmh", "statistical maximum"}, {"250kmh", "statistical minimum"},
-    {"250kmh", "actual maximum"},      {"300kmh", "standard deviation"},  {"300kmh", "statistical minimum"},
+    {"250kmh", "standard deviation"},
+    {"250kmh", "statistical maximum"},
+    {"250kmh", "statistical minimum"},
+    {"250kmh", "actual maximum"},
 };
 }  // namespace
 

@@ -105,6 +105,7 @@ void expect_same(const Case& a, const Case& b) {
     EXPECT_EQ(x.messenger_support.vertical_stiffness, y.messenger_support.vertical_stiffness);
     EXPECT_EQ(x.messenger_support.vertical_damping, y.messenger_support.vertical_damping);
     EXPECT_EQ(x.messenger_support.mass, y.messenger_support.mass);
+    EXPECT_EQ(x.messenger_support.longitudinal_stiffness, y.messenger_support.longitudinal_stiffness);
     EXPECT_EQ(x.damping.global.alpha, y.damping.global.alpha);
     EXPECT_EQ(x.damping.global.beta, y.damping.global.beta);
     for (auto [o, p] : {std::pair{&x.damping.contact_wire, &y.damping.contact_wire},
@@ -253,6 +254,7 @@ TEST(CaseLoader, LoadsTheReferenceCase) {
     EXPECT_EQ(k.droppers.compression_stiffness_ratio, 0.0);
     EXPECT_EQ(k.steady_arm.mass, 1.0);
     EXPECT_EQ(k.messenger_support.vertical_stiffness, 5e4);
+    EXPECT_FALSE(k.messenger_support.longitudinal_stiffness);  // not given: pinned along the track
     EXPECT_EQ(k.ends.termination, "absorbing");
     EXPECT_EQ(k.mesh.elements_between_droppers, 12);
     ASSERT_EQ(c.pantographs.size(), 1u);
@@ -359,7 +361,10 @@ TEST(CaseLoader, WriteCaseRoundTripsEveryOptionalForm) {
     t = edit("supply: AC", "supply: DC1.5kV", t);
     t = edit("registration_mass: \"0 kg\" }", "registration_mass: \"0.2 kg\", axial_stiffness: \"12 MN\" }", t);
     t = edit("time_step: \"0.5 ms\"", "time_step: \"0.1234567 ms\"", t);
+    t = edit("mass: \"0 kg\" }\n  damping", "mass: \"0 kg\", longitudinal_stiffness: \"1.5 kN/m\" }\n  damping", t);
     const Case c = parse_case(t, "variants.yaml");
+    ASSERT_TRUE(c.catenary.messenger_support.longitudinal_stiffness.has_value());
+    EXPECT_EQ(*c.catenary.messenger_support.longitudinal_stiffness, 1500.0);
     EXPECT_EQ(c.catenary.steady_arm.axial_stiffness, 12e6);
     EXPECT_EQ(c.catenary.steady_arm.registration_mass, 0.2);
     EXPECT_EQ(c.catenary.droppers.axial_stiffness, 2e5);

@@ -16,6 +16,7 @@
 #include "fem/solver.hpp"
 #include "geometry/track.hpp"
 #include "io/case_loader.hpp"
+#include "app/pipeline.hpp"
 
 using namespace railcosim;
 using Eigen::Vector3d;
@@ -236,4 +237,53 @@ TEST(Catenary, StaticUpliftUnderADropperConverges) {
     const fem::StaticResult r2 = fem::solve_static(without, s2, K2, f);
     const int node = m.cw_dropper_nodes[k];
     EXPECT_NEAR((fem::node_translation(sys, r.d, node) - fem::node_translation(s2, r2.d, node)).norm(), 0.0, 1e-8);
+}
+
+// Messenger supports with a longitudinal spring (thesis Fig. 5.7; `longitudinal_stiffness: "0 N/m"`
+// in examples/en50318): free along the track, rigid across it, pre-loaded with the horizontal
+// reaction, so the initialised catenary is the same as with pinned supports; on a curve the spring
+// axes follow the track. The line ends keep their pins.
+TEST(Catenary, MessengerSupportFreeAlongTheTrackKeepsTheInitialisedShape) {
+    const std::string dir = std::string(RAILCOSIM_SOURCE_DIR) + "/examples/";
+    for (const char* file : {"en50318/300kmh.yaml", "curve-insertion/r4000.yaml"}) {
+        SCOPED_TRACE(file);
+        Case c = io::load_case(dir + file);
+        c.catenary.messenger_support.longitudinal_stiffness.reset();
+        const auto track = app::make_track(c);
+        const models::CatenaryModel pinned = models::build_catenary(c.catenary, *track);
+        c.catenary.messenger_support.longitudinal_stiffness = 0.0;
+        const models::CatenaryModel free = models::build_catenary(c.catenary, *track);
+        EXPECT_LT(free.init.max_position_error_m, 1e-4);
+        // Same static state: the statically loaded contact wire and messenger, node by node.
+        auto loaded = [](const models::CatenaryModel& m) {
+            const fem::FeSystem sys = fem::assemble(m.fe);
+            const fem::FactorisedSpd K(sys.K);
+            const fem::StaticResult st = fem::solve_static(m.fe, sys, K, Eigen::VectorXd::Zero(sys.n));
+            std::vector<Eigen::Vector3d> p;
+            for (std::size_t k = 0; k < m.fe.nodes.size(); ++k)
+                p.push_back(m.fe.nodes[k].p0_W + fem::node_translation(sys, st.d, static_cast<int>(k)));
+            return p;
+        };
+        const auto a = loaded(pinned), b = loaded(free);
+        ASSERT_EQ(a.size(), b.size());
+        double worst = 0.0;
+        for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, (a[k] - b[k]).norm());
+        EXPECT_LT(worst, 1e-4) << "m";
+        // Inner messenger supports: no along-track pin; a spring with k = 0 along the horizontal
+        // track tangent and the rigid spring across it.
+        int springs = 0;
+        for (const fem::SpringDamper& s : free.fe.springs) {
+            if (s.stiffness[1] != 1e9) continue;
+            ++springs;
+            EXPECT_EQ(s.stiffness[0], 0.0);
+            EXPECT_NEAR(s.R_WS.col(2).z(), 1.0, 1e-15);
+            EXPECT_NEAR(s.R_WS.col(0).z(), 0.0, 1e-15);
+            for (const fem::Constraint& k : free.fe.constraints)
+                if (k.node == s.i) EXPECT_FALSE(k.fixed[0] || k.fixed[1]);
+        }
+        int inner = 0;  // supports with a steady arm, not at a line end (anchors are pinned)
+        for (const models::SteadyArmInfo& arm : free.steady_arms) inner += !arm.end;
+        EXPECT_GT(inner, 5);
+        EXPECT_EQ(springs, inner);
+    }
 }
