@@ -630,8 +630,8 @@ void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
     if (const Field* x = m.find("messenger_support")) {
         Map s(ctx, *x, {"vertical_stiffness", "vertical_damping", "longitudinal_stiffness", "mass"});
         opt_non_negative(ctx, s, "vertical_stiffness", dim::stiffness, c.messenger_support.vertical_stiffness);
-        if (const Field* f = s.find("longitudinal_stiffness"))
-            c.messenger_support.longitudinal_stiffness = non_negative(ctx, *f, dim::stiffness);
+        if (const Field* k = s.find("longitudinal_stiffness"))
+            c.messenger_support.longitudinal_stiffness = non_negative(ctx, *k, dim::stiffness);
         opt_non_negative(ctx, s, "vertical_damping", dim::damping, c.messenger_support.vertical_damping);
         opt_non_negative(ctx, s, "mass", dim::mass, c.messenger_support.mass);
     }

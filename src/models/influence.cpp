@@ -11,8 +11,9 @@ namespace {
 std::vector<InfluenceColumns::Range> keep_significant(Eigen::VectorXd& z) {
     constexpr int kMergeGap = 16;
     const double cut = std::ldexp(z.cwiseAbs().maxCoeff(), -100);
-    std::vector<InfluenceColumns::Range> ranges;
     const int n = static_cast<int>(z.size());
+    if (!std::isfinite(cut)) return {{0, n}};  // a broken solve: keep it whole, so it shows
+    std::vector<InfluenceColumns::Range> ranges;
     for (int i = 0; i < n; ++i) {
         if (std::abs(z[i]) < cut || z[i] == 0.0) continue;  // a NaN is kept, and shows
         if (!ranges.empty() && i - ranges.back().last < kMergeGap) {

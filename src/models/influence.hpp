@@ -15,7 +15,8 @@
 // unit load spreads over a few metres of wire within a step and z_j decays exponentially away
 // from it (|z| < 1e-16·max beyond some 15 m on the EN 50318 catenary). Entries below 2⁻¹⁰⁰·max|z|
 // (≈ 8e-31, far under the solve's own round-off) are set to zero, and the rest is kept as a few
-// index ranges: the step's sums over columns then touch ~10 % of the DOFs instead of all of them.
+// index ranges (small entries in gaps of fewer than 16 DOFs between kept ones stay, inside a
+// range): the step's sums over columns then touch ~10 % of the DOFs instead of all of them.
 // A dropped entry changes a sum by less than 2⁻¹⁰⁰ of the column's largest term, far below the
 // last bit of any state entry that moves.
 #pragma once

@@ -826,7 +826,12 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         if (!converged) { ++res.stats.unconverged_steps; it = max_it; }
         res.stats.max_iterations_used = std::max(res.stats.max_iterations_used, it);
         // Assemble the full state once, in one pass: a = a0 + Σ z_j c_j, then d and v (Eq. 11.7–11.8),
-        // watching for divergence; then drop the forces that are gone.
+        // watching for divergence; then drop the forces that are gone. The pass covers the ranges
+        // of every column of the step, those whose force vanished included: refresh may have
+        // written their DOFs in an earlier iteration, and they must return to the a0 state.
+        spans.clear();
+        for (const Active& c : active)
+            for (const InfluenceColumns::Range& r : influence.ranges(c.slot)) spans.push_back(r);
         std::erase_if(active, [](const Active& c) { return c.coef == 0.0; });
         col_slots.clear();
         coefs.clear();
@@ -836,13 +841,10 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         }
         bool diverged = false;
         {
-            // The state outside the final columns' ranges is already the step's: solve_base
+            // The state outside the step's columns' ranges is already the step's: solve_base
             // completed d and v from a0 there, and the columns are zero there. Inside, the
             // acceleration is a0 + Σ z_j c_j, summed column by column in the order of `active` (the
             // order of refresh, so the interest DOFs get the same bits), then d and v.
-            spans.clear();
-            for (int slot : col_slots)
-                for (const InfluenceColumns::Range& r : influence.ranges(slot)) spans.push_back(r);
             std::sort(spans.begin(), spans.end(), [](const auto& x, const auto& y) { return x.first < y.first; });
             std::size_t kept = 0;  // merge overlapping ranges into disjoint ones
             for (const InfluenceColumns::Range& r : spans) {

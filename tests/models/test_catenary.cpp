@@ -245,9 +245,11 @@ TEST(Catenary, StaticUpliftUnderADropperConverges) {
 // axes follow the track. The line ends keep their pins.
 TEST(Catenary, MessengerSupportFreeAlongTheTrackKeepsTheInitialisedShape) {
     const std::string dir = std::string(RAILCOSIM_SOURCE_DIR) + "/examples/";
-    for (const char* file : {"en50318/300kmh.yaml", "curve-insertion/r4000.yaml"}) {
-        SCOPED_TRACE(file);
+    for (auto [file, pinned_vertically] : {std::pair{"en50318/300kmh.yaml", false}, std::pair{"en50318/300kmh.yaml", true},
+                                           std::pair{"curve-insertion/r4000.yaml", false}}) {
+        SCOPED_TRACE(std::string(file) + (pinned_vertically ? ", pinned vertically" : ""));
         Case c = io::load_case(dir + file);
+        if (pinned_vertically) c.catenary.messenger_support.vertical_stiffness = 0.0;
         c.catenary.messenger_support.longitudinal_stiffness.reset();
         const auto track = app::make_track(c);
         const models::CatenaryModel pinned = models::build_catenary(c.catenary, *track);
@@ -268,19 +270,37 @@ TEST(Catenary, MessengerSupportFreeAlongTheTrackKeepsTheInitialisedShape) {
         ASSERT_EQ(a.size(), b.size());
         double worst = 0.0;
         for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, (a[k] - b[k]).norm());
-        EXPECT_LT(worst, 1e-4) << "m";
+        std::printf("%s: largest difference of the static state, free against pinned: %.3g m\n", file, worst);
+        EXPECT_LT(worst, 1e-6) << "m";
         // Inner messenger supports: no along-track pin; a spring with k = 0 along the horizontal
-        // track tangent and the rigid spring across it.
-        int springs = 0;
+        // track tangent (the messenger's own direction there, within half a chord angle) and the
+        // rigid spring across it; right-handed axes.
+        int springs = 0, rotated = 0;
         for (const fem::SpringDamper& s : free.fe.springs) {
             if (s.stiffness[1] != 1e9) continue;
             ++springs;
             EXPECT_EQ(s.stiffness[0], 0.0);
+            EXPECT_EQ(s.stiffness[2], c.catenary.messenger_support.vertical_stiffness);
+            EXPECT_LT((s.R_WS.transpose() * s.R_WS - Eigen::Matrix3d::Identity()).norm(), 1e-14);
+            EXPECT_NEAR(s.R_WS.determinant(), 1.0, 1e-14);
             EXPECT_NEAR(s.R_WS.col(2).z(), 1.0, 1e-15);
-            EXPECT_NEAR(s.R_WS.col(0).z(), 0.0, 1e-15);
-            for (const fem::Constraint& k : free.fe.constraints)
-                if (k.node == s.i) EXPECT_FALSE(k.fixed[0] || k.fixed[1]);
+            rotated += !s.R_WS.isIdentity(1e-12);
+            for (const fem::Beam& beam : free.fe.beams) {
+                if (beam.i != s.i && beam.j != s.i) continue;
+                Eigen::Vector3d chord = free.fe.nodes[static_cast<std::size_t>(beam.j)].p0_W -
+                                        free.fe.nodes[static_cast<std::size_t>(beam.i)].p0_W;
+                chord.z() = 0.0;
+                EXPECT_GT(std::abs(chord.normalized().dot(s.R_WS.col(0))), std::cos(0.02));
+            }
+            int z_pins = 0;
+            for (const fem::Constraint& k : free.fe.constraints) {
+                if (k.node != s.i) continue;
+                EXPECT_FALSE(k.fixed[0] || k.fixed[1]);
+                z_pins += k.fixed[2];
+            }
+            EXPECT_EQ(z_pins, pinned_vertically ? 1 : 0);
         }
+        EXPECT_EQ(rotated > 0, std::string(file).find("curve") != std::string::npos);  // axes follow the curve
         int inner = 0;  // supports with a steady arm, not at a line end (anchors are pinned)
         for (const models::SteadyArmInfo& arm : free.steady_arms) inner += !arm.end;
         EXPECT_GT(inner, 5);
