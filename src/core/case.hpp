@@ -257,6 +257,10 @@ struct SimulationConfig {
     // memory. The command line's --cosim overrides it.
     std::string cosim = "none";
     double mb_relative_tolerance = 1e-8;  // CVODE relative tolerance of the MB side (docs/mbs.md)
+    // Verification only, not a case key (tests set it): after every step, re-solve the full
+    // system A a = r0 + Σ b_j c_j once and record how far the low-rank state is from it
+    // (RunStats::low_rank_error). Costs one more solve per step.
+    bool verify_low_rank = false;
     SourceRef start_source, end_source;   // where start_position / end_position were given (or the block)
 };
 

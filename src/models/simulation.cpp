@@ -592,6 +592,22 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         }
         return change;
     };
+    // Σ b_j c_j of the active coefficients: the nonlinear force vector on the free DOFs.
+    auto nonlinear_force = [&](Eigen::VectorXd& f) {
+        f.setZero(n);
+        for (const Active& c : active) {
+            if (c.key < n) {
+                f[c.key] += c.coef;
+            } else {
+                const auto b = static_cast<std::size_t>(c.key - n);
+                for (int k = 0; k < 6; ++k)
+                    if (slack.dofs(b)[static_cast<std::size_t>(k)] >= 0)
+                        f[slack.dofs(b)[static_cast<std::size_t>(k)]] += c.coef * slack.direction(b)[k];
+            }
+        }
+    };
+    fem::FeState full;  // verify_low_rank: the full re-solve of the step
+    Eigen::VectorXd f_full;
     const double distance = end - start;
     // Stop on or just before the end position: a strip exactly at the wire's last node is not lost.
     const long nsteps = static_cast<long>(std::floor(distance / (V * dt) * (1.0 - 1e-12)));
@@ -719,17 +735,7 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
         }
         if (nm.alpha() != 0.0) {
             // HHT needs the previous step's nonlinear forces: Σ b_j c_j of the committed coefficients.
-            f_nl_prev.setZero();
-            for (const Active& c : active) {
-                if (c.key < n) {
-                    f_nl_prev[c.key] += c.coef;
-                } else {
-                    const auto b = static_cast<std::size_t>(c.key - n);
-                    for (int k = 0; k < 6; ++k)
-                        if (slack.dofs(b)[static_cast<std::size_t>(k)] >= 0)
-                            f_nl_prev[slack.dofs(b)[static_cast<std::size_t>(k)]] += c.coef * slack.direction(b)[k];
-                }
-            }
+            nonlinear_force(f_nl_prev);
             nm.predict(state, &f_nl_prev);
         } else {
             nm.predict(state);
@@ -876,6 +882,13 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
             diverged = count_beyond(cur.d, 10.0) > 0;
         }
         cur.t = nm.next_time();
+        if (c.simulation.verify_low_rank && !diverged) {
+            nonlinear_force(f_full);
+            nm.solve(f_full, full);  // a = A⁻¹(r0 + w Σ b_j c_j), one full solve (thesis §5.3)
+            const double scale = full.a.cwiseAbs().maxCoeff();
+            const double err = (full.a - cur.a).cwiseAbs().maxCoeff() / (scale > 0.0 ? scale : 1.0);
+            res.stats.low_rank_error = std::max(res.stats.low_rank_error, std::isfinite(err) ? err : 1.0);
+        }
         if (diverged) {
             res.stop_reason = fmt::format(
                 "the catenary state diverged at t = {:.4f} s (pantograph at s = {:.2f} m): displacements are not finite "

@@ -52,6 +52,9 @@ struct RunStats {
     int dofs = 0;
     // Co-simulated in this process: the MB side's CVODE counters, summed over the pantographs.
     long mb_steps = 0, mb_rhs_evals = 0, mb_jac_evals = 0, mb_projections = 0;
+    // With SimulationConfig::verify_low_rank: the largest max|a − a_full| / max|a_full| over the
+    // steps, a_full the acceleration of a full re-solve with the step's nonlinear forces.
+    double low_rank_error = 0.0;
 };
 
 struct RunResult {

@@ -372,3 +372,19 @@ TEST(MultiWire, SummaryAndResultsFileCarryTheWiresAndTheEvent) {
     EXPECT_EQ(ch.data[0], r.events[0].lateral_m);
     std::filesystem::remove_all(dir);
 }
+
+// The low-rank step (models/influence.hpp, theory.md §7.4) against a full re-solve of every step
+// with the step's nonlinear forces (SimulationConfig::verify_low_rank): two wires, one of which
+// makes contact, carries it and leaves the strip, so contact columns appear and vanish.
+TEST(MultiWire, LowRankStepEqualsAFullReSolveWhileAWireComesAndGoes) {
+    Case c = two_wire_case(3.0, 20.0);
+    c.simulation.verify_low_rank = true;
+    static const geometry::StraightTrack track(0.0);
+    const models::CatenaryModel cat = two_wires(straight(-0.3), kHeight, drawn_away(0.3, 0.9), kHeight);
+    const models::RunResult r = models::run_pantograph_catenary(c, track, cat);
+    ASSERT_TRUE(r.complete) << r.stop_reason;
+    ASSERT_EQ(r.events.size(), 1u);  // B left the strip
+    std::printf("largest relative difference, low-rank against full re-solve: %.3g\n", r.stats.low_rank_error);
+    EXPECT_LT(r.stats.low_rank_error, 1e-10);
+    EXPECT_GT(r.stats.influence_columns, 0);
+}
