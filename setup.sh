@@ -20,7 +20,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev  # test suite
   libbenchmark-dev         # bench/
   python3-numpy python3-matplotlib python3-h5py   # plotting, with /usr/bin/python3
-  python3-scipy            # tools/design_mb_pantograph.py (linkage synthesis)
+  python3-scipy            # tools/design_mb_pantograph.py, filter_sensitivity.py, planar_en50318.py
   clang libclang-rt-14-dev # libFuzzer target of the case loader (cmake/Sanitizers.cmake)
 )
 

@@ -559,9 +559,8 @@ std::vector<SteadyArmInfo> add_supports(const CatenaryConfig& c, const Layout& l
             fem::SpringDamper h;
             h.i = mw;
             const Eigen::Vector3d up = Eigen::Vector3d::UnitZ();
-            const Eigen::Vector3d across = up.cross(t).normalized();  // horizontal, left
-            h.R_WS.col(0) = across.cross(up);                        // horizontal, along the track
-            h.R_WS.col(1) = across;
+            h.R_WS.col(0) = lateral_W.cross(up);  // horizontal, along the track
+            h.R_WS.col(1) = lateral_W;            // horizontal, left (the steady arm's, above)
             h.R_WS.col(2) = up;
             if (h.R_WS.isIdentity(1e-15)) h.R_WS.setIdentity();  // exactly world axes: the diagonal form
             h.stiffness[0] = *k_long;
