@@ -20,6 +20,7 @@
 #include <cstdio>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include "app/pipeline.hpp"
 #include "fem/model.hpp"
@@ -74,12 +75,36 @@ double time_one_solve(const fem::FactorisedSpd& A, const Eigen::VectorXd& b, dou
     return elapsed / static_cast<double>(count);
 }
 
+// Rate at which one core streams (reads and sums) a buffer of `bytes`, GB/s: the memory-bandwidth
+// ceiling that a solve reading a factor of that size meets. Four partial sums, so that the adds
+// are not the limit.
+double read_rate_gb_s(double bytes, double min_seconds = 0.3) {
+    std::vector<double> buf(static_cast<std::size_t>(bytes / 8.0), 1.0);
+    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    long passes = 0;
+    const auto t0 = Clock::now();
+    double elapsed = 0.0;
+    while (elapsed < min_seconds || passes < 20) {
+        for (std::size_t i = 0; i + 3 < buf.size(); i += 4) {
+            s0 += buf[i];
+            s1 += buf[i + 1];
+            s2 += buf[i + 2];
+            s3 += buf[i + 3];
+        }
+        benchmark::DoNotOptimize(s0 + s1 + s2 + s3);
+        ++passes;
+        elapsed = seconds_since(t0);
+    }
+    return static_cast<double>(passes) * static_cast<double>(buf.size()) * 8.0 / 1e9 / elapsed;
+}
+
 // Figures collected for the final table; unset if the benchmark was filtered out.
 struct Figures {
     std::optional<double> prepare_s, init_s, dofs;
     std::optional<double> init20_build_s, init20_init_s, dofs20;
     std::optional<double> wall_s, simulated_s, steps, solves, dt_s, rtf, peak_mb, step_s, solve_s, step_solve_ratio;
     std::optional<double> bench_solve_s, run_cpu_s;
+    std::optional<double> factor_nnz;  // nnz(L) of the simplicial LDLᵀ factor
 } g;
 
 // --- app::prepare: case load, catenary build and initialisation -----------------------------
@@ -138,6 +163,7 @@ void BM_Run(benchmark::State& state) {
     const fem::FeSystem sys = fem::assemble(prep.catenary.fe);
     const fem::FactorisedSpd A(effective_matrix(sys, st.dt_s));
     const double solve_s = time_one_solve(A, sys.f_const);
+    g.factor_nnz = static_cast<double>(A.factor_nonzeros());
     const double step_s = st.steps > 0 ? st.wall_s / static_cast<double>(st.steps) : 0.0;
     const double rtf = st.simulated_s > 0.0 ? st.wall_s / st.simulated_s : 0.0;
 
@@ -245,6 +271,17 @@ void print_table() {
     row("cost of one solve, us", g.solve_s ? fmt_opt(*g.solve_s * 1e6, "%.2f") : "n/a");
     row("  (BM_FactorisedSolve), us", g.bench_solve_s ? fmt_opt(*g.bench_solve_s * 1e6, "%.2f") : "n/a");
     row("step / solve cost ratio (portable)", fmt_opt(g.step_solve_ratio, "%.2f"));
+    // A solve reads the factor twice (forward and backward substitution): 8-byte value and 4-byte
+    // row index per entry. Its data rate against the machine's memory bandwidth says how far a
+    // faster solve kernel could go on this factor (bench/README.md).
+    const std::optional<double> factor_mb =
+        g.factor_nnz ? std::optional<double>(*g.factor_nnz * 12.0 / 1e6) : std::nullopt;
+    row("factor nnz(L)", fmt_opt(g.factor_nnz, "%.0f"));
+    row("factor size (values + indices), MB", fmt_opt(factor_mb, "%.2f"));
+    row("solve data rate (2 passes), GB/s",
+        factor_mb && g.solve_s ? fmt_opt(2.0 * *factor_mb / 1e3 / *g.solve_s, "%.1f") : "n/a");
+    row("  read rate of a buffer that size, GB/s",
+        factor_mb ? fmt_opt(read_rate_gb_s(*factor_mb * 1e6), "%.1f") : "n/a");
     row("peak memory at exit, MB", fmt_opt(peak_memory_mb(), "%.1f"));
 }
 
