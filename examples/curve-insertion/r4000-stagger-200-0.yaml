@@ -98,11 +98,14 @@ pantographs:
 contact: { model: penalty, stiffness: "200 kN/m" }   # [V] thesis §16.5.1, no contact damping
 simulation:
   speed: "300 km/h"                    # [V] thesis §16.6
+  # 0.25 ms: the default until 2026-12-14, kept so that the figures documented for this case stay
+  # its own. The default is now 0.125 ms: on the undamped EN 50318 case at 300 km/h, 0.25 ms moves
+  # the actual maximum by 1.0 % when halved (docs/convergence.md).
+  time_step: "0.25 ms"
   # [V] thesis §16.4–16.5: the pantograph is a multibody model whose base follows the track frame at
   # roof height through the path-motion constraint (Eq. 16.11), co-simulated with the FE catenary;
   # here the lumped pantograph on the multibody engine, in this process (docs/cosim.md).
   cosim: in-process
-  # time step: the default 0.25 ms (docs/convergence.md)
   # [A] the pantograph runs from 440 m (4 spans before the window, for the transient of the first
   # contact) to 880 m (2 spans after it, for the zero-phase filter's run-out); the thesis runs the
   # whole line. A full-line run: railcosim run … with end_position removed and start_position 0.

@@ -244,7 +244,7 @@ struct ContactConfig {
 
 struct SimulationConfig {
     double speed = 0.0;             // m/s (case file: km/h), required
-    double time_step = 0.0;         // s, Newmark fixed step; 0 = the default 0.25 ms (docs/convergence.md)
+    double time_step = 0.0;         // s, Newmark fixed step; 0 = the default 0.125 ms (docs/convergence.md)
     double start_position = 0.0;    // m along the track where the (first) pantograph starts
     double end_position = 0.0;      // m; 0 = the end of the last modelled span (before exit spans)
     std::string integrator = "newmark";  // "newmark" (β = 1/4, γ = 1/2) or "hht" (HHT-α, for studies)

@@ -17,7 +17,7 @@ enum Group : int { kGlobal = 0, kContactWire = 1, kMessengerWire = 2, kDroppers 
 
 // Across the track a messenger support with a longitudinal spring is held by a spring this stiff
 // [A]: rigid in effect, some 10⁴ times the messenger's own lateral stiffness between nodes (T/l_e
-// ≈ 3·10⁴ N/m), and still well conditioned in A = M + βΔt² K (βΔt² k ≈ 16 kg at Δt = 0.25 ms).
+// ≈ 3·10⁴ N/m), and still well conditioned in A = M + βΔt² K (βΔt² k ≈ 16 kg at Δt = 0.25 ms, 4 kg at the default 0.125 ms).
 // A spring, not a pin, because across the track is a world direction only on straight track.
 constexpr double kRigidLateralSupport_N_per_m = 1.0e9;
 

@@ -11,7 +11,7 @@
 // assembled once at the end of the step. This is the same solution the thesis's iteration of
 // full solves (§5.3) converges to, at the cost of about one solve per step.
 //
-// Each column is local: A = M + γΔt C + βΔt² K is dominated by the mass at Δt = 0.25 ms, so a
+// Each column is local: A = M + γΔt C + βΔt² K is dominated by the mass at Δt ≤ 0.25 ms, so a
 // unit load spreads over a few metres of wire within a step and z_j decays exponentially away
 // from it (|z| < 1e-16·max beyond some 15 m on the EN 50318 catenary). Entries below 2⁻¹⁰⁰·max|z|
 // (≈ 8e-31, far under the solve's own round-off) are set to zero, and the rest is kept as a few

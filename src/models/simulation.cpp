@@ -245,10 +245,12 @@ private:
 
 }  // namespace
 
-// 0.25 ms: with the default mesh (24 elements between droppers) halving it changes every EN 50318
-// statistic by at most 1.0 % (the actual maximum at 300 km/h; σ by 0.07 %: docs/convergence.md);
-// 1 ms underestimates σ by 11 % at 300 km/h.
-double default_time_step(const Case&) { return 0.25e-3; }
+// 0.125 ms: with the default mesh (24 elements between droppers) halving it or doubling the mesh
+// changes no EN 50318 statistic by more than 0.52 % (Fm − 3σ at 300 km/h when halving;
+// docs/convergence.md). 0.25 ms (the default until 2026-12-14) misses that 1 % rule at 300 km/h:
+// the actual maximum moves by 1.0 % when the step is halved and the actual minimum by 1.4 % when
+// the mesh is doubled. 1 ms underestimates σ by 11 % at 300 km/h.
+double default_time_step(const Case&) { return 0.125e-3; }
 
 double time_step(const Case& c) { return c.simulation.time_step > 0.0 ? c.simulation.time_step : default_time_step(c); }
 

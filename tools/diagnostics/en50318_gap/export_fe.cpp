@@ -44,6 +44,9 @@ static void write_sparse(const std::string& path, const fem::SparseMatrix& A) {
 int main(int argc, char** argv) {
     if (argc < 3) { std::cerr << "usage: export_fe CASE.yaml OUTDIR [variant ...] (see export_fe.cpp)\n"; return 2; }
     Case kase = io::load_case(argv[1]);
+    // The figures of README.md were computed with Δt = 0.25 ms (railcosim's default until
+    // 2026-12-14, and the planar integrator's): keep it unless the case sets its own.
+    if (kase.simulation.time_step == 0.0) kase.simulation.time_step = 0.25e-3;
     const std::string out = argv[2];
     std::filesystem::create_directories(out);
     for (int a = 3; a < argc; ++a) {
