@@ -246,7 +246,7 @@ private:
 }  // namespace
 
 // 0.125 ms: with the default mesh (24 elements between droppers) halving it or doubling the mesh
-// changes no EN 50318 statistic by more than 0.52 % (Fm − 3σ at 300 km/h when halving;
+// changes no EN 50318 statistic by more than 0.51 % (Fm − 3σ at 300 km/h when halving;
 // docs/convergence.md). 0.25 ms (the default until 2026-12-14) misses that 1 % rule at 300 km/h:
 // the actual maximum moves by 1.0 % when the step is halved and the actual minimum by 1.4 % when
 // the mesh is doubled. 1 ms underestimates σ by 11 % at 300 km/h.
