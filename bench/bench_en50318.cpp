@@ -76,22 +76,19 @@ double time_one_solve(const fem::FactorisedSpd& A, const Eigen::VectorXd& b, dou
 }
 
 // Rate at which one core streams (reads and sums) a buffer of `bytes`, GB/s: the memory-bandwidth
-// ceiling that a solve reading a factor of that size meets. Four partial sums, so that the adds
-// are not the limit.
+// ceiling that a solve reading a factor of that size meets. Sixteen partial sums, so that the
+// latency of the adds is not the limit (four would cap the loop near 8 bytes per cycle).
 double read_rate_gb_s(double bytes, double min_seconds = 0.3) {
-    std::vector<double> buf(static_cast<std::size_t>(bytes / 8.0), 1.0);
-    double s0 = 0.0, s1 = 0.0, s2 = 0.0, s3 = 0.0;
+    constexpr std::size_t kSums = 16;
+    std::vector<double> buf(static_cast<std::size_t>(bytes / 8.0) / kSums * kSums, 1.0);
+    double sum[kSums] = {};
     long passes = 0;
     const auto t0 = Clock::now();
     double elapsed = 0.0;
     while (elapsed < min_seconds || passes < 20) {
-        for (std::size_t i = 0; i + 3 < buf.size(); i += 4) {
-            s0 += buf[i];
-            s1 += buf[i + 1];
-            s2 += buf[i + 2];
-            s3 += buf[i + 3];
-        }
-        benchmark::DoNotOptimize(s0 + s1 + s2 + s3);
+        for (std::size_t i = 0; i < buf.size(); i += kSums)
+            for (std::size_t k = 0; k < kSums; ++k) sum[k] += buf[i + k];
+        benchmark::DoNotOptimize(sum);
         ++passes;
         elapsed = seconds_since(t0);
     }
@@ -210,6 +207,7 @@ void BM_FactorisedSolve(benchmark::State& state) {
     }
     state.counters["dofs"] = sys.n;
     state.counters["nnz_A"] = static_cast<double>(effective_matrix(sys, dt).nonZeros());
+    g.factor_nnz = static_cast<double>(A.factor_nonzeros());
 }
 BENCHMARK(BM_FactorisedSolve)->Unit(benchmark::kMicrosecond);
 // Last, so that the peak memory read after BM_Run is not raised by the larger model.
@@ -278,8 +276,9 @@ void print_table() {
         g.factor_nnz ? std::optional<double>(*g.factor_nnz * 12.0 / 1e6) : std::nullopt;
     row("factor nnz(L)", fmt_opt(g.factor_nnz, "%.0f"));
     row("factor size (values + indices), MB", fmt_opt(factor_mb, "%.2f"));
+    const std::optional<double> solve_s = g.solve_s ? g.solve_s : g.bench_solve_s;
     row("solve data rate (2 passes), GB/s",
-        factor_mb && g.solve_s ? fmt_opt(2.0 * *factor_mb / 1e3 / *g.solve_s, "%.1f") : "n/a");
+        factor_mb && solve_s ? fmt_opt(2.0 * *factor_mb / 1e3 / *solve_s, "%.1f") : "n/a");
     row("  read rate of a buffer that size, GB/s",
         factor_mb ? fmt_opt(read_rate_gb_s(*factor_mb * 1e6), "%.1f") : "n/a");
     row("peak memory at exit, MB", fmt_opt(peak_memory_mb(), "%.1f"));

@@ -38,7 +38,7 @@ namespace {
 using namespace railcosim;
 using Clock = std::chrono::steady_clock;
 
-constexpr double kDt = 0.25e-3;       // s, FE step of the EN 50318 / benchmark cases
+constexpr double kDt = 0.25e-3;       // s, FE step of the benchmark cases (EN 50318's default is now 0.125 ms)
 constexpr double kSpeed = 300 / 3.6;  // m/s
 constexpr double kRoof = 4.05;        // m
 

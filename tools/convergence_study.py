@@ -22,8 +22,8 @@ DEFAULT = (24, 0.125)
 FORMER = [(24, 0.25), (12, 0.25)]
 VARIANTS = [(6, 1.0), (6, 0.25), (12, 0.5), (12, 0.25), (12, 0.125), (24, 0.5), (24, 0.25), (24, 0.125),
             (24, 0.0625), (48, 0.25), (48, 0.125)]
-# Further candidates at 300 km/h, the speed where the 1 % rule is hard to meet: a finer mesh with
-# a longer step would be cheaper than (24, 0.125) if it met the rule.
+# Further runs at 300 km/h, the speed where the 1 % rule is hard to meet: candidate settings with a
+# longer step than the default (cheaper if they met the rule), and the finer runs that test them.
 CANDIDATES_300 = [(24, 0.2), (24, 0.1), (32, 0.25), (32, 0.2), (32, 0.125), (32, 0.1), (48, 0.2), (64, 0.25),
                   (64, 0.2)]
 JOBS = 2  # runs at a time (one core each)
@@ -47,14 +47,14 @@ def run(speed, mesh, dt_ms, work):
 
 def change(res, base_v, other_v):
     base, other = res[base_v][0], res[other_v][0]
-    return ", ".join(f"{n} {100.0 * (other[k] - base[k]) / abs(base[k]):+.2f} %" for k, n in KEYS)
+    pct = [round(100.0 * (other[k] - base[k]) / abs(base[k]), 2) + 0.0 for k, _ in KEYS]  # + 0.0: no "-0.00"
+    return ", ".join(f"{n} {p:+.2f} %" for (_, n), p in zip(KEYS, pct))
 
 
 def main():
     with tempfile.TemporaryDirectory() as work, ThreadPoolExecutor(JOBS) as pool:
         for speed in (250, 300):
-            variants = VARIANTS + (sorted(CANDIDATES_300) if speed == 300 else [])
-            variants = sorted(set(variants))
+            variants = sorted(set(VARIANTS + (CANDIDATES_300 if speed == 300 else [])))
             res = dict(zip(variants, pool.map(lambda v: run(speed, v[0], v[1], work), variants)))
             print(f"\n### {speed} km/h\n")
             print("| mesh | Δt (ms) | " + " | ".join(n for _, n in KEYS) + " | CPU-independent: steps | DOFs |")
@@ -69,7 +69,7 @@ def main():
                                        (f"doubling the mesh ({2 * base_v[0]}, {base_v[1]} ms)", (2 * base_v[0], base_v[1]))):
                     print(f"\nChange of {name} {base_v} when {label}: " + change(res, base_v, other_v))
             if speed == 300:
-                print("\nCandidates (a step halved, a mesh doubled, where both runs exist):\n")
+                print("\nEvery other run whose halved-step or doubled-mesh run is in the table:\n")
                 for v in variants:
                     if v == DEFAULT or v in FORMER:
                         continue

@@ -73,9 +73,9 @@ contact: { model: penalty, stiffness: "200 kN/m" }   # [V] thesis §16.5.1, no c
 simulation:
   speed: "300 km/h"                    # [V] thesis §16.6
   # 0.25 ms: the default until 2026-12-14, kept so that the figures documented for this case stay
-  # its own. The default is now 0.125 ms, for the undamped EN 50318 case (docs/convergence.md). This
-  # damped catenary is converged at 0.25 ms: benchmark-300kmh.yaml at 0.125 ms changes σ from 39.42
-  # to 39.41 N, the actual maximum from 260.92 to 260.90 N and the minimum from 83.58 to 83.60 N.
+  # its own. The default is now 0.125 ms, for the undamped EN 50318 case (docs/convergence.md). With
+  # the lumped benchmark pantograph this damped catenary is converged at 0.25 ms (benchmark-300kmh.yaml
+  # at 0.125 ms: σ, maximum and minimum within 0.03 %); this multibody case was not rerun at 0.125 ms.
   time_step: "0.25 ms"
   cosim: in-process                    # the multibody pantograph runs on the MB engine (co-simulation)
   # start_position / end_position: the defaults, 0 m (first support of the first modelled

@@ -71,7 +71,8 @@ contact: { model: penalty, stiffness: "50 kN/m" }    # [V] thesis §11.2.3
 simulation:
   speed: "300 km/h"
   # time step: the default 0.125 ms, from the convergence study in docs/convergence.md (0.25 ms, the
-  # default until 2026-12-14, moves the actual maximum at 300 km/h by 1.0 % when halved)
+  # default until 2026-12-14, misses its 1 % rule at 300 km/h: the actual maximum moves by 1.02 %
+  # when the step is halved, Fm − 3σ by 1.63 % when the mesh is doubled)
   start_position: "0 m"                # pantograph starts at the first support
   end_position: "600 m"                # and runs to the last
 analysis:

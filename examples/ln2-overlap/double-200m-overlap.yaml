@@ -85,8 +85,8 @@ contact: { model: penalty, stiffness: "50 kN/m" }   # [A] EN 50318's 50 kN/m; th
 simulation:
   speed: "300 km/h"                    # [V] §13.5.1
   # 0.25 ms: the default until 2026-12-14, kept so that the figures documented for this case stay
-  # its own. The default is now 0.125 ms: on the undamped EN 50318 case at 300 km/h, 0.25 ms moves
-  # the actual maximum by 1.0 % when halved (docs/convergence.md).
+  # its own. The default is now 0.125 ms: on the undamped EN 50318 case at 300 km/h, 0.25 ms misses
+  # the 1 % convergence rule (docs/convergence.md). This case was not rerun at 0.125 ms.
   time_step: "0.25 ms"
   # The CX pantograph's first stage is very soft (k1 = 1 N/m); solved together with the catenary
   # (cosim: none) the run diverges within a few steps (a known defect, see the issue notes), so the

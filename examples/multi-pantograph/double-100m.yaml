@@ -98,8 +98,8 @@ contact: { model: penalty, stiffness: "200 kN/m" }   # [V] thesis §16.5.1, no c
 simulation:
   speed: "300 km/h"                    # [V] thesis §16.6
   # 0.25 ms: the default until 2026-12-14, kept so that the figures documented for this case stay
-  # its own. The default is now 0.125 ms: on the undamped EN 50318 case at 300 km/h, 0.25 ms moves
-  # the actual maximum by 1.0 % when halved (docs/convergence.md).
+  # its own. The default is now 0.125 ms: on the undamped EN 50318 case at 300 km/h, 0.25 ms misses
+  # the 1 % convergence rule (docs/convergence.md). This case was not rerun at 0.125 ms.
   time_step: "0.25 ms"
   # [A] the leading pantograph starts at 300 m (three spans of transient before the window at
   # 495 m) and runs to 1240 m: the trailing one, up to 400 m behind, then leaves the window at
