@@ -94,7 +94,8 @@ simulation:
   speed: "300 km/h"                    # [V] thesis §16.6
   # 0.25 ms: the default until 2026-12-14, kept so that the figures documented for this case stay
   # its own. The default is now 0.125 ms: on the undamped EN 50318 case at 300 km/h, 0.25 ms misses
-  # the 1 % convergence rule (docs/convergence.md). This case was not rerun at 0.125 ms.
+  # the 1 % convergence rule (docs/convergence.md). At 0.125 ms this case changes by under 0.2 %
+  # (σ 83.53 → 83.47 N; docs/curve-insertion.md).
   time_step: "0.25 ms"
   # [V] thesis §16.4–16.5: the pantograph is a multibody model whose base follows the track frame at
   # roof height through the path-motion constraint (Eq. 16.11), co-simulated with the FE catenary;

@@ -86,7 +86,8 @@ simulation:
   speed: "300 km/h"                    # [V] §13.5.1
   # 0.25 ms: the default until 2026-12-14, kept so that the figures documented for this case stay
   # its own. The default is now 0.125 ms: on the undamped EN 50318 case at 300 km/h, 0.25 ms misses
-  # the 1 % convergence rule (docs/convergence.md). This case was not rerun at 0.125 ms.
+  # the 1 % convergence rule (docs/convergence.md). On this line the single pantograph in the normal
+  # window moves by about 1 % at 0.125 ms (σ −1.3 %; docs/overlaps.md).
   time_step: "0.25 ms"
   # The CX pantograph's first stage is very soft (k1 = 1 N/m); solved together with the catenary
   # (cosim: none) the run diverges within a few steps (a known defect, see the issue notes), so the
