@@ -296,6 +296,12 @@ std::string model_summary(const Prepared& p) {
     out += fmt::format("EN 50119 check  speed {:.1f} km/h = {:.3f} C {} 0.7 C: {}\n", V * 3.6, V / C,
                        V < 0.7 * C ? "<" : ">=", V < 0.7 * C ? "pass" : "FAIL");
     out += mesh_resolution_line(c, m);
+    // The step with the mesh: the pair the convergence study is about (docs/convergence.md).
+    const double dt = models::time_step(c), dt_default = models::default_time_step(c);
+    out += c.simulation.time_step > 0.0
+               ? fmt::format("time step       {:g} ms (set in the case; the default is {:g} ms)\n", dt * 1e3,
+                             dt_default * 1e3)
+               : fmt::format("time step       {:g} ms (the default, docs/convergence.md)\n", dt * 1e3);
     out += fmt::format("initialisation  {} mesh update(s), {:.3f} s; contact wire deviation from design: "
                        "{:.2e} mm at droppers, {:.2e} mm at supports (limit 0.1 mm) vertically, {:.2e} mm in "
                        "position\n",

@@ -38,6 +38,15 @@ TEST(Cli, CheckPrintsModelSummary) {
     // pantograph at 20 Hz is (121.72 − 83.33 m/s) / 20 Hz = 1.92 m, 7.1 elements.
     EXPECT_NE(r.out.find("contact-wire elements up to 0.271 m"), std::string::npos) << r.out;
     EXPECT_NE(r.out.find("(C - v)/f = 1.92 m, spans 7.1 of them (>= 7)"), std::string::npos) << r.out;
+    EXPECT_NE(r.out.find("time step       0.125 ms (the default, docs/convergence.md)"), std::string::npos) << r.out;
+}
+
+// A case that sets its own step says so, with the default beside it.
+TEST(Cli, CheckPrintsATimeStepSetInTheCase) {
+    const auto r = run_cli("check " + source("examples/benchmark/benchmark-300kmh.yaml"));
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("time step       0.25 ms (set in the case; the default is 0.125 ms)"), std::string::npos)
+        << r.out;
 }
 
 // A mesh too coarse for the waves running ahead of the pantograph is flagged (not an error: the
