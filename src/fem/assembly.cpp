@@ -66,16 +66,20 @@ Eigen::SparseMatrix<double, Eigen::RowMajor, int> to_rows(const Triplets& t, con
     return S;
 }
 
-SparseMatrix to_free(const Triplets& t, const std::vector<int>& dof_of, int n) {
-    Triplets r;
-    r.reserve(t.size());
+// The triplets are renumbered to the free DOFs in place (those touching a fixed DOF dropped, the
+// order kept) rather than copied: on a 20-span catenary K has 1.4 million of them, and a copy
+// costs more in page faults than the assembly itself.
+SparseMatrix to_free(Triplets& t, const std::vector<int>& dof_of, int n) {
+    std::size_t kept = 0;
     for (const auto& e : t) {
         const int a = dof_of[static_cast<std::size_t>(e.row())], b = dof_of[static_cast<std::size_t>(e.col())];
-        if (a >= 0 && b >= 0) r.emplace_back(a, b, e.value());
+        if (a >= 0 && b >= 0) t[kept++] = Eigen::Triplet<double>(a, b, e.value());
     }
+    t.resize(kept);
     SparseMatrix S(n, n);
-    S.setFromTriplets(r.begin(), r.end());  // sums duplicates
+    S.setFromTriplets(t.begin(), t.end());  // sums duplicates
     S.makeCompressed();
+    Triplets().swap(t);  // release the memory now
     return S;
 }
 
@@ -87,6 +91,13 @@ FeSystem assemble(const FeModel& model, Matrices which) {
     acc.mass_and_damping = which == Matrices::all;
     acc.f = Eigen::VectorXd::Zero(nfull);
     acc.touched.assign(static_cast<std::size_t>(nfull), 0);
+    {
+        // Reserve the triplets once: growing 20 MB vectors by doubling copies and page-faults them
+        // several times over. An upper bound: dense element matrices, 4 3×3 blocks per spring.
+        const std::size_t n = 144 * model.beams.size() + 36 * model.bars.size() + 48 * model.springs.size();
+        acc.K.reserve(n);
+        if (acc.mass_and_damping) acc.M.reserve(n + 9 * model.masses.size());
+    }
     const auto nodes = static_cast<int>(model.nodes.size());
     auto check_node = [&](int n, const char* what) {
         RAILCOSIM_CHECK(n >= 0 && n < nodes, fmt::format("{} refers to node {} of {}", what, n, nodes));
@@ -242,9 +253,6 @@ FeSystem assemble(const FeModel& model, Matrices which) {
             sys.full_of.push_back(a);
         }
     }
-    sys.M = to_free(acc.M, sys.dof_of, sys.n);
-    sys.C = to_free(acc.C, sys.dof_of, sys.n);
-    sys.K = to_free(acc.K, sys.dof_of, sys.n);
     sys.f_const.resize(sys.n);
     for (int a = 0; a < sys.n; ++a) sys.f_const[a] = acc.f[sys.full_of[static_cast<std::size_t>(a)]];
     std::vector<int> fixed_row(static_cast<std::size_t>(nfull), -1);
@@ -256,6 +264,10 @@ FeSystem assemble(const FeModel& model, Matrices which) {
     }
     const int nf = static_cast<int>(sys.fixed_full.size());
     sys.K_fixed = to_rows(acc.K, fixed_row, sys.dof_of, nf, sys.n);
+    // After K_fixed, which reads acc.K in full DOF numbers: to_free renumbers the triplets in place.
+    sys.M = to_free(acc.M, sys.dof_of, sys.n);
+    sys.C = to_free(acc.C, sys.dof_of, sys.n);
+    sys.K = to_free(acc.K, sys.dof_of, sys.n);
     sys.f_fixed.resize(nf);
     for (int r = 0; r < nf; ++r) sys.f_fixed[r] = acc.f[sys.fixed_full[static_cast<std::size_t>(r)]];
     return sys;

@@ -1,7 +1,9 @@
 #include "fem/solver.hpp"
 
 #include <cholmod.h>
+#include <algorithm>
 #include <cstring>
+#include <vector>
 #include <fmt/format.h>
 
 #include "core/error.hpp"
@@ -14,6 +16,7 @@ struct FactorisedSpd::Impl {
     cholmod_common c{};
     cholmod_factor* L = nullptr;
     cholmod_dense *X = nullptr, *Y = nullptr, *E = nullptr;
+    std::vector<int> outer, inner;  // pattern of the analysed matrix, for refactorise()
     Impl() {
         cholmod_start(&c);
         // Simplicial LDLᵀ: no BLAS (and no BLAS threads) in factorisation or solve, so the
@@ -42,8 +45,8 @@ struct FactorisedSpd::Impl {
     }
 };
 
-FactorisedSpd::FactorisedSpd(const SparseMatrix& A) : impl_(std::make_unique<Impl>()), n_(static_cast<int>(A.rows())) {
-    RAILCOSIM_CHECK(A.isCompressed(), "matrix must be compressed");
+namespace {
+cholmod_sparse cholmod_view(const SparseMatrix& A) {
     cholmod_sparse S{};
     S.nrow = static_cast<std::size_t>(A.rows());
     S.ncol = static_cast<std::size_t>(A.cols());
@@ -57,7 +60,35 @@ FactorisedSpd::FactorisedSpd(const SparseMatrix& A) : impl_(std::make_unique<Imp
     S.dtype = CHOLMOD_DOUBLE;
     S.sorted = 1;
     S.packed = 1;
-    impl_->L = cholmod_analyze(&S, &impl_->c);
+    return S;
+}
+
+bool same_pattern(const SparseMatrix& A, const std::vector<int>& outer, const std::vector<int>& inner) {
+    return static_cast<std::size_t>(A.outerSize()) + 1 == outer.size() &&
+           static_cast<std::size_t>(A.nonZeros()) == inner.size() &&
+           std::equal(outer.begin(), outer.end(), A.outerIndexPtr()) &&
+           std::equal(inner.begin(), inner.end(), A.innerIndexPtr());
+}
+}  // namespace
+
+FactorisedSpd::FactorisedSpd(const SparseMatrix& A) : impl_(std::make_unique<Impl>()), n_(static_cast<int>(A.rows())) {
+    factorise(A, /*reuse_analysis=*/false);
+}
+
+void FactorisedSpd::refactorise(const SparseMatrix& A) {
+    RAILCOSIM_CHECK(A.rows() == n_ && A.cols() == n_, "refactorise: matrix size changed");
+    factorise(A, same_pattern(A, impl_->outer, impl_->inner));
+}
+
+void FactorisedSpd::factorise(const SparseMatrix& A, bool reuse_analysis) {
+    RAILCOSIM_CHECK(A.isCompressed(), "matrix must be compressed");
+    cholmod_sparse S = cholmod_view(A);
+    if (!reuse_analysis) {
+        cholmod_free_factor(&impl_->L, &impl_->c);
+        impl_->L = cholmod_analyze(&S, &impl_->c);
+        impl_->outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
+        impl_->inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
+    }
     bool ok = impl_->L && cholmod_factorize(&S, impl_->L, &impl_->c) && impl_->c.status == CHOLMOD_OK &&
               impl_->L->minor == impl_->L->n;
     // LDLᵀ factorises symmetric indefinite matrices too: positive definite means every pivot of D
@@ -67,10 +98,15 @@ FactorisedSpd::FactorisedSpd(const SparseMatrix& A) : impl_(std::make_unique<Imp
         const auto* Lx = static_cast<const double*>(impl_->L->x);
         for (std::size_t j = 0; j < impl_->L->n && ok; ++j) ok = Lx[Lp[j]] > 0.0;
     }
-    if (!ok)
+    if (!ok) {
+        // Leave no half-made factor behind: the next refactorise() analyses afresh.
+        cholmod_free_factor(&impl_->L, &impl_->c);
+        impl_->outer.clear();
+        impl_->inner.clear();
         throw NumericalError(fmt::format(
             "the system matrix ({} DOFs) could not be factorised: it is not positive definite. "
             "The model has a mechanism (an unsupported node or direction) or a negative stiffness.", n_));
+    }
 }
 
 FactorisedSpd::~FactorisedSpd() = default;

@@ -33,10 +33,16 @@ public:
     // x = A⁻¹ b. x and b may not alias.
     void solve(const Eigen::VectorXd& b, Eigen::VectorXd& x) const;
     Eigen::MatrixXd solve(const Eigen::MatrixXd& B) const;
+    // Factorise a new matrix of the same size in place of the old one. With the same sparsity
+    // pattern (compared exactly) the fill-reducing ordering and symbolic analysis are reused,
+    // which is a third of the work; the factor is the one a new FactorisedSpd(A) would compute,
+    // to the bit. With another pattern it analyses afresh.
+    void refactorise(const SparseMatrix& A);
     int size() const { return n_; }
     long factor_nonzeros() const;  // nnz(L), for the benchmark
 
 private:
+    void factorise(const SparseMatrix& A, bool reuse_analysis);
     struct Impl;
     std::unique_ptr<Impl> impl_;
     int n_;

@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <optional>
 #include <fmt/format.h>
 
 #include "core/error.hpp"
@@ -775,9 +776,9 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
     const auto nd = static_cast<Eigen::Index>(ndrop);
     Eigen::VectorXd T0 = Eigen::VectorXd::Zero(nd);
     Eigen::PartialPivLU<Eigen::MatrixXd> J_lu;  // Jacobian of the first geometry, reused (chord method)
+    std::optional<fem::FactorisedSpd> K_factor;  // K of the current geometry
     // Load of the dropper pre-stress T: Σ T_i h_i with h_i = −g_i (assembly convention, model.hpp).
-    auto prestress_load = [&](const Built& bm, const fem::FeSystem& sy, const Eigen::VectorXd& T, Eigen::Index col,
-                              Eigen::MatrixXd* H) {
+    auto prestress_load = [&](const Built& bm, const fem::FeSystem& sy, const Eigen::VectorXd& T) {
         Eigen::VectorXd f = Eigen::VectorXd::Zero(sy.n);
         for (std::size_t i = 0; i < ndrop; ++i) {
             const fem::Bar& bar = bm.fe.bars[static_cast<std::size_t>(bm.dropper_bars[i])];
@@ -787,8 +788,7 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
             for (int k = 0; k < 6; ++k) {
                 const int a = dofs[static_cast<std::size_t>(k)];
                 if (a < 0) continue;
-                if (H) (*H)(a, col + static_cast<Eigen::Index>(i)) -= gvec[k];
-                else f[a] -= gvec[k] * T[static_cast<Eigen::Index>(i)];
+                f[a] -= gvec[k] * T[static_cast<Eigen::Index>(i)];
             }
         }
         return f;
@@ -809,19 +809,35 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         b = build_mesh(c, lay, mw_nodes, {});
         pin_supports(b);
         sys = fem::assemble(b.fe, fem::Matrices::stiffness);  // statics: M and C not needed
-        const fem::FactorisedSpd K(sys.K);
+        // Every mesh update has the same elements, so K keeps its pattern (unless an entry happens to
+        // be exactly zero in one geometry): the factorisation reuses its ordering and analysis.
+        if (!K_factor) K_factor.emplace(sys.K);
+        else K_factor->refactorise(sys.K);
+        const fem::FactorisedSpd& K = *K_factor;
         if (iter == 1) {
-            // Exact Jacobian J_ij = ∂r_i/∂T0_j = z·(K⁻¹ h_j) at node i: one multi-right-hand-side solve.
-            Eigen::MatrixXd H = Eigen::MatrixXd::Zero(sys.n, nd);
-            prestress_load(b, sys, T0, 0, &H);
-            const Eigen::MatrixXd W = K.solve(H);
+            // Exact Jacobian J_ij = ∂r_i/∂T0_j = z·(K⁻¹ h_j) at node i, one solve per dropper, four
+            // right-hand sides at a time: CHOLMOD solves a block in chunks of four columns anyway,
+            // so this is the arithmetic of one solve with all of them, without its two dense
+            // n × n_droppers blocks (83 MB each on 20 spans, whose page faults cost more than the
+            // solves).
             Eigen::MatrixXd J(nd, nd);
-            for (Eigen::Index j = 0; j < nd; ++j) J.col(j) = residual(b, sys, W, j);
+            for (Eigen::Index j0 = 0; j0 < nd; j0 += 4) {
+                const Eigen::Index m = std::min<Eigen::Index>(4, nd - j0);
+                Eigen::MatrixXd H(sys.n, m);
+                Eigen::VectorXd unit_T = Eigen::VectorXd::Zero(nd);
+                for (Eigen::Index c = 0; c < m; ++c) {
+                    unit_T[j0 + c] = 1.0;
+                    H.col(c) = prestress_load(b, sys, unit_T);
+                    unit_T[j0 + c] = 0.0;
+                }
+                const Eigen::MatrixXd W = K.solve(H);
+                for (Eigen::Index c = 0; c < m; ++c) J.col(j0 + c) = residual(b, sys, W, c);
+            }
             J_lu.compute(J);
         }
         // Newton (chord) iterations on T0 for this geometry: the response is linear in T0, so with
         // the exact Jacobian one step is exact; later geometries reuse it and need two or three.
-        K.solve(sys.f_const + prestress_load(b, sys, T0, 0, nullptr), u);
+        K.solve(sys.f_const + prestress_load(b, sys, T0), u);
         for (int inner = 0;; ++inner) {
             const Eigen::VectorXd r = residual(b, sys, u, 0);
             if (r.lpNorm<Eigen::Infinity>() < 1e-10) break;
@@ -832,7 +848,7 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
             if (!dT.allFinite()) throw NumericalError("catenary initialisation: singular dropper system");
             T0 += dT;
             Eigen::VectorXd du;
-            K.solve(prestress_load(b, sys, dT, 0, nullptr), du);
+            K.solve(prestress_load(b, sys, dT), du);
             u += du;
         }
         for (std::size_t i = 0; i < ndrop; ++i) tension[i] = T0[static_cast<Eigen::Index>(i)];

@@ -131,6 +131,33 @@ TEST(BeamFrame, ToWorldAlongWorldXIsIdentity) {
     EXPECT_NEAR((to_world(M, R) - M).norm(), 0.0, 1e-12 * M.norm());
 }
 
+// to_world works block by block; it must give the dense Tᵀ K T of the definition to the bit, so
+// that the faster form changed no result. Frames of inclined beams (a sagged wire, a dropper, a
+// steady arm), each element matrix, and a full random matrix.
+TEST(BeamFrame, ToWorldEqualsTheDenseTransformation) {
+    const Vector3d ends[][2] = {{kPi3, kPj3},
+                                {Vector3d(0, 0, 5.3), Vector3d(0.27, 0.004, 5.2993)},
+                                {Vector3d(3, 0.2, 5.3), Vector3d(3, 0.2, 6.5)},
+                                {Vector3d(0, 0, 5.3), Vector3d(-0.97, 0.1, 5.56)}};
+    Mat12 random = Mat12::Zero();
+    for (int i = 0; i < 12; ++i)
+        for (int j = 0; j < 12; ++j) random(i, j) = std::sin(1.0 + 7.0 * i + 3.0 * j) * std::pow(10.0, (i + j) % 7);
+    const double L = 1.3;
+    const Mat12 mats[] = {beam_stiffness_local(L, test_section()), beam_geometric_stiffness_local(L),
+                          beam_consistent_mass_local(L, test_section()), random};
+    for (const auto& e : ends) {
+        const Eigen::Matrix3d R = beam_local_frame(e[0], e[1], Vector3d::UnitZ().cross(e[1] - e[0]).norm() > 0
+                                                                    ? Vector3d::UnitZ() : Vector3d::UnitY());
+        const Mat12 T = beam_transformation(R);
+        for (const Mat12& A : mats) {
+            const Mat12 D = T.transpose() * A * T;
+            const Mat12 dense = 0.5 * (D + D.transpose());
+            const Mat12 W = to_world(A, R);
+            for (int i = 0; i < 144; ++i) ASSERT_EQ(W(i), dense(i)) << "entry " << i;
+        }
+    }
+}
+
 // ------------------------------------------------------------------------- matrix properties
 
 TEST(BeamMatrices, Symmetric) {

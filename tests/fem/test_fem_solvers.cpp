@@ -393,6 +393,43 @@ TEST(FemSolversFactorisation, RefusesIndefiniteAndSingularMatrices) {
     EXPECT_THROW(railcosim::fem::FactorisedSpd(make(2.0, 0.5, 0.125)), railcosim::NumericalError);  // det = 0
 }
 
+// refactorise() with the pattern unchanged reuses the analysis and must give the factor a new
+// FactorisedSpd would, to the bit; with another pattern it analyses afresh; after a refused matrix
+// it still works. The matrices: K of a tensioned wire at two tensions (same pattern), and the same
+// wire with one extra coupling entry (new pattern).
+TEST(FemSolversFactorisation, RefactoriseEqualsAFreshFactorisation) {
+    const Wire w = make_wire(60.0, 40, true);
+    const FeSystem sys = assemble(w.model);
+    const SparseMatrix K1 = sys.K;
+    SparseMatrix K2 = sys.K;
+    for (int k = 0; k < K2.outerSize(); ++k)
+        for (SparseMatrix::InnerIterator it(K2, k); it; ++it) it.valueRef() *= 1.0 + 1e-3 * ((it.row() + k) % 5);
+    SparseMatrix K3 = sys.K;  // one more off-diagonal pair: another pattern
+    const int a = 1, b = sys.n - 2;
+    K3.coeffRef(a, b) += 1e-3;
+    K3.coeffRef(b, a) += 1e-3;
+    K3.makeCompressed();
+    const VectorXd rhs = VectorXd::LinSpaced(sys.n, -1.0, 2.0);
+    auto solved = [&](const FactorisedSpd& F) { VectorXd x; F.solve(rhs, x); return x; };
+
+    FactorisedSpd F(K1);
+    F.refactorise(K2);
+    const VectorXd x2 = solved(F), x2_fresh = solved(FactorisedSpd(K2));
+    for (int i = 0; i < sys.n; ++i) ASSERT_EQ(x2[i], x2_fresh[i]) << i;
+    F.refactorise(K3);
+    const VectorXd x3 = solved(F);
+    EXPECT_LT((K3 * x3 - rhs).norm(), 1e-10 * rhs.norm());
+    const VectorXd x3_fresh = solved(FactorisedSpd(K3));
+    for (int i = 0; i < sys.n; ++i) ASSERT_EQ(x3[i], x3_fresh[i]) << i;
+
+    SparseMatrix bad = K1;
+    bad.coeffRef(0, 0) = -1.0;
+    EXPECT_THROW(F.refactorise(bad), railcosim::NumericalError);
+    F.refactorise(K1);
+    const VectorXd x1 = solved(F), x1_fresh = solved(FactorisedSpd(K1));
+    for (int i = 0; i < sys.n; ++i) ASSERT_EQ(x1[i], x1_fresh[i]) << i;
+}
+
 // HHT-α (Hughes, The Finite Element Method, §9.3.3): second order on a slow oscillator, and it
 // damps a mode that the time step does not resolve (ωΔt = 10) while the trapezoidal rule keeps
 // its amplitude (spectral radius 1). Both run on the same structure.
