@@ -108,8 +108,11 @@ std::pair<double, double> analysis_window(const Case& c, const models::CatenaryM
 
 std::vector<double> filtered_force(const Case& c, const models::RunResult& r, std::size_t p) {
     const auto& t = r.pantographs[p].time_s;
-    const double fs = t.size() > 1 ? 1.0 / (t[1] - t[0]) : 1.0;
-    return post::lowpass_zero_phase(r.pantographs[p].force_N, fs, c.analysis.filter_cutoff, c.analysis.filter_order);
+    // A run stopped within its first step has one sample: the low-pass of a constant is itself
+    // (and no sample rate to design the filter for).
+    if (t.size() < 2) return r.pantographs[p].force_N;
+    return post::lowpass_zero_phase(r.pantographs[p].force_N, 1.0 / (t[1] - t[0]), c.analysis.filter_cutoff,
+                                    c.analysis.filter_order);
 }
 
 io::Summary assess(const Prepared& prep, const models::RunResult& r, const std::vector<std::vector<double>>& filtered) {
@@ -371,6 +374,38 @@ std::string statistics_table(const io::Summary& s) {
     return out;
 }
 
+namespace {
+// Warnings for an analysis window that reaches into the parts of a record the statistics should not
+// see: the transient after the start (the standards discard the first 2–3 spans after first
+// contact, thesis §11.2.5; here, fewer than 2 supports passed before the window opens) and the end
+// of the record, where the zero-phase filter's edge error has not decayed (4 cut-off periods: the
+// filtered EN 50318 force is within 1 mN of a long-padded one from there on).
+void warn_about_window_edges(const Prepared& prep, const models::RunResult& r, const io::Summary& s) {
+    const Case& c = prep.kase;
+    for (std::size_t p = 0; p < r.pantographs.size() && p < s.pantographs.size(); ++p) {
+        const models::PantographRecord& rec = r.pantographs[p];
+        const io::PantographSummary& ps = s.pantographs[p];
+        if (rec.position_m.empty() || ps.stats.samples == 0) continue;
+        const double start = rec.position_m.front(), end = rec.position_m.back();
+        long passed = 0;
+        for (double sup : prep.catenary.support_s) passed += sup > start + 1e-6 && sup <= ps.window_from_m + 1e-6;
+        if (ps.window_from_m > start - 1e-6 && passed < 2)
+            std::fprintf(stderr,
+                         "railcosim: warning: pantograph '%s': the analysis window opens at %.1f m, %ld support(s) after "
+                         "its start at %.1f m: the start transient is in the statistics (the standards discard the first "
+                         "2-3 spans after first contact); give analysis.window a later start\n",
+                         rec.name.c_str(), ps.window_from_m, passed, start);
+        const double edge = 4.0 / c.analysis.filter_cutoff * c.simulation.speed;
+        if (r.complete && end - ps.window_to_m < edge)
+            std::fprintf(stderr,
+                         "railcosim: warning: pantograph '%s': the analysis window closes at %.1f m, %.1f m before the "
+                         "end of the run (less than 4 periods of the %g Hz filter, %.1f m): the filter's edge is in the "
+                         "statistics; end the window earlier or run further\n",
+                         rec.name.c_str(), ps.window_to_m, end - ps.window_to_m, c.analysis.filter_cutoff, edge);
+    }
+}
+}  // namespace
+
 io::Summary run_case(const std::string& case_path, const std::string& out_dir, const RunOptions& options) {
     const bool quiet = options.quiet;
     io::ensure_output_directory(out_dir);
@@ -398,7 +433,7 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
                       quiet ? Progress::Mode::Quiet : Progress::Mode::Auto);
     const std::string cosim = options.cosim.empty() ? prep.kase.simulation.cosim : options.cosim;
     const models::ProgressFn on_progress = [&](double done, double total) { progress.update(done, total); };
-    const models::RunResult r =
+    models::RunResult r =
         cosim == "none" ? models::run_pantograph_catenary(prep.kase, *prep.track, prep.catenary, on_progress)
                         : run_cosimulated(prep, cosim, case_path, on_progress);
     progress.finish();
@@ -417,6 +452,12 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
     std::vector<std::vector<double>> filtered;
     for (std::size_t p = 0; p < r.pantographs.size(); ++p) filtered.push_back(filtered_force(prep.kase, r, p));
     io::Summary s = assess(prep, r, filtered);
+    if (!quiet) warn_about_window_edges(prep, r, s);
+    // Assessed at every step; the outputs at output.sample_interval.
+    for (std::size_t p = 0; p < r.pantographs.size(); ++p) {
+        models::keep_output_samples(r.pantographs[p], r.output_every);
+        models::keep_output_samples(filtered[p], r.output_every);
+    }
     // Events (a contact wire that left a strip while in contact): on the terminal as well.
     for (const ContactEvent& e : r.events)
         std::fprintf(stderr, "railcosim: event: %s: contact wire '%s' left the usable length of the strip of pantograph '%s' "

@@ -758,7 +758,7 @@ void read_contact(const Ctx& ctx, const Field& f, ContactConfig& c) {
     c.source = SourceRef{ctx.file, m.line(), m.path()};
 }
 
-void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const CatenaryConfig& cat) {
+void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const CatenaryConfig& cat, double filter_cutoff) {
     Map m(ctx, f, {"speed", "time_step", "start_position", "end_position", "tolerance", "max_iterations", "integrator",
                    "hht_alpha", "cosim", "mb_relative_tolerance"});
     const Field& sp = m.require("speed");
@@ -770,6 +770,12 @@ void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const 
     if (const Field* x = m.find("time_step")) {
         s.time_step = non_negative(ctx, *x, dim::time);
         check(ctx, *x, s.time_step < 0.1, "must be less than 0.1 s (0 chooses the default)");
+        // The contact force is low-pass filtered at the step rate (analysis.filter): the step must
+        // resolve the cut-off with margin, as output.sample_interval must.
+        const double limit = 1.0 / (4.0 * filter_cutoff);
+        check(ctx, *x, s.time_step <= limit,
+              fmt::format("too long for the {:g} Hz filter of the contact force: at most {:g} ms (a quarter of the cut-off period)",
+                          filter_cutoff, limit * 1e3));
     }
     // With layout rules the spans are known only once laid on the track: check against the longest
     // span the rules allow here; app::prepare checks the positions again on the built layout.
@@ -894,19 +900,21 @@ void read_root(const Ctx& ctx, const YAML::Node& root, Case& c) {
                              std::to_string(j) + "])");
     }
     read_contact(ctx, m.require("contact"), c.contact);
-    read_simulation(ctx, m.require("simulation"), c.simulation, c.catenary);
+    // analysis before simulation: the time step must resolve the filter's cut-off.
     if (const Field* x = m.find("analysis")) {
         read_analysis(ctx, *x, c.analysis, c.catenary);
     } else {
         c.analysis.first_span = 1;
         c.analysis.last_span = c.catenary.spans;
     }
+    read_simulation(ctx, m.require("simulation"), c.simulation, c.catenary, c.analysis.filter_cutoff);
     if (const Field* x = m.find("output")) {
         Map o(ctx, *x, {"sample_interval", "catenary_interval", "catenary_nodes"});
         opt_non_negative(ctx, o, "sample_interval", dim::time, c.output.sample_interval);
         opt_positive(ctx, o, "catenary_interval", dim::time, c.output.catenary_interval);
         if (const Field* f = o.find("catenary_nodes")) c.output.catenary_nodes = choice(ctx, *f, {"all", "contact_wire", "none"});
-        // The 20 Hz low-pass runs on the recorded samples: they must resolve the cut-off with margin.
+        // The statistics use every time step; the recorded samples must still show the filtered
+        // force, so they resolve the cut-off with margin.
         const double limit = 1.0 / (4.0 * c.analysis.filter_cutoff);
         if (const Field* f = o.find("sample_interval"); f && c.output.sample_interval > limit)
             ctx.fail(f->line(), f->path,

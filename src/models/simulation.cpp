@@ -667,9 +667,13 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
             cr.support_uplift_m.push_back(
                 support_normal[k].dot(fem::node_translation(sys, st.d, cat.cw_support_nodes[k])) - support_static[k]);
     };
+    // The pantograph channels are recorded at every step: the assessment filters and evaluates them
+    // at that rate, and the outputs keep every record_every-th sample afterwards
+    // (keep_output_samples). Decimating before the 20 Hz filter would alias the force into the
+    // statistics and skip short losses of contact.
+    res.output_every = record_every;
     auto record = [&](long step, const fem::FeState& st) {
         if (step % cat_every == 0) record_catenary(st);
-        if (step % record_every != 0) return;
         for (std::size_t p = 0; p < np; ++p) {
             PantographRecord& rec = res.pantographs[p];
             const StripContact& sc = strip_contact[p];
@@ -951,6 +955,33 @@ RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& 
 RunResult run_pantograph_catenary(const Case& c, const geometry::TrackGeometry& track, const CatenaryModel& cat,
                                   cosim::MbSubsystem& mb, const ProgressFn& progress) {
     return run_with(c, track, cat, &mb, progress);
+}
+
+namespace {
+template <class T>
+void keep_every(std::vector<T>& v, long every) {
+    std::size_t kept = 0;
+    for (std::size_t i = 0; i < v.size(); i += static_cast<std::size_t>(every)) v[kept++] = v[i];
+    v.resize(kept);
+}
+}  // namespace
+
+void keep_output_samples(PantographRecord& rec, long every) {
+    if (every <= 1) return;
+    for (auto* v : {&rec.time_s, &rec.position_m, &rec.force_N, &rec.lateral_on_strip_m, &rec.head_height_m}) keep_every(*v, every);
+    keep_every(rec.contact_point_W, every);
+    for (auto* stages : {&rec.stage_height_m, &rec.stage_velocity_m_s, &rec.stage_acceleration_m_s2})
+        for (std::vector<double>& v : *stages) keep_every(v, every);
+    for (WireContactRecord& w : rec.wires) {
+        keep_every(w.force_N, every);
+        keep_every(w.lateral_on_strip_m, every);
+        keep_every(w.in_contact, every);
+        keep_every(w.contact_point_W, every);
+    }
+}
+
+void keep_output_samples(std::vector<double>& series, long every) {
+    if (every > 1) keep_every(series, every);
 }
 
 }  // namespace railcosim::models

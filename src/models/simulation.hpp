@@ -63,10 +63,19 @@ struct RunResult {
     std::vector<SupportRecord> supports;  // all contact-wire supports of the model
     CatenaryRecord catenary;             // decimated catenary state (empty if output.catenary_nodes = none)
     RunStats stats;
+    // The pantograph channels hold every time step; the outputs (CSV, results.h5) keep every
+    // output_every-th sample of them, output.sample_interval rounded to whole steps.
+    long output_every = 1;
     bool complete = false;
     std::string stop_reason;             // empty if complete
     int interrupted_by = 0;              // signal number if stopped by SIGINT/SIGTERM
 };
+
+// Keeps every `every`-th sample (the first included) of each of a pantograph record's channels,
+// or of one series sampled like them (a filtered force): the output rate, applied after the
+// assessment, which uses every step (RunResult::output_every).
+void keep_output_samples(PantographRecord& rec, long every);
+void keep_output_samples(std::vector<double>& series, long every);
 
 // Progress callback: (simulated distance of the first pantograph from its start, total distance).
 using ProgressFn = std::function<void(double done_m, double total_m)>;

@@ -2,6 +2,8 @@
 #include <gtest/gtest.h>
 
 #include <nlohmann/json.hpp>
+#include <sstream>
+#include <vector>
 
 #include "cli_runner.hpp"
 
@@ -163,6 +165,32 @@ TEST(Cli, TwoRunsAreBitIdentical) {
     for (auto* j : {&ja, &jb})
         for (const char* k : {"wall_s", "real_time_factor", "initialisation_s"}) (*j)["performance"].erase(k);
     EXPECT_EQ(ja.dump(), jb.dump());
+}
+
+// output.sample_interval thins the outputs, not the assessment: the statistics come from the force
+// at every time step (filtering samples taken every 5 ms would alias the force into them), and the
+// CSV holds every 5th row of the full-rate one (1 ms steps), filtered column included.
+TEST(Cli, SampleIntervalThinsTheOutputsNotTheStatistics) {
+    const std::string dir = temp_dir("sampling");
+    std::filesystem::create_directories(dir);
+    { std::ofstream(dir + "/thin.yaml") << slurp(source("tests/app/short_case.yaml")) << "output: { sample_interval: \"5 ms\" }\n"; }
+    ASSERT_EQ(run_cli("run " + source("tests/app/short_case.yaml") + " -q --no-report -o " + dir + "/full").status, 0);
+    ASSERT_EQ(run_cli("run " + dir + "/thin.yaml -q --no-report -o " + dir + "/thin").status, 0);
+    const auto jf = nlohmann::json::parse(slurp(dir + "/full/summary.json"));
+    const auto jt = nlohmann::json::parse(slurp(dir + "/thin/summary.json"));
+    EXPECT_EQ(jf["pantographs"].dump(), jt["pantographs"].dump());
+    auto rows = [](const std::string& text) {
+        std::vector<std::string> out;
+        std::istringstream in(text);
+        for (std::string line; std::getline(in, line);) out.push_back(line);
+        return out;
+    };
+    const auto full = rows(slurp(dir + "/full/contact_force_reference.csv"));
+    const auto thin = rows(slurp(dir + "/thin/contact_force_reference.csv"));
+    ASSERT_GT(full.size(), 100u);
+    ASSERT_EQ(thin.size(), 1 + (full.size() - 2) / 5 + 1);  // header, then samples 0, 5, 10, ...
+    EXPECT_EQ(thin[0], full[0]);
+    for (std::size_t k = 1; k < thin.size(); ++k) ASSERT_EQ(thin[k], full[1 + 5 * (k - 1)]) << "row " << k;
 }
 
 // A contact wire that leaves the strip (stagger beyond half the strip) stops the run with a message
