@@ -193,6 +193,32 @@ TEST(Cli, SampleIntervalThinsTheOutputsNotTheStatistics) {
     for (std::size_t k = 1; k < thin.size(); ++k) ASSERT_EQ(thin[k], full[1 + 5 * (k - 1)]) << "row " << k;
 }
 
+// A window that opens within two supports of the pantograph's start (the start transient) or closes
+// within 4 filter periods of the end of the run (the filter's edge) is warned about; a window clear
+// of both is not. short_case.yaml: 4 spans of 60 m from 0 m, 300 km/h (4 periods of 20 Hz: 16.7 m).
+TEST(Cli, WarnsWhenTheWindowReachesTheStartTransientOrTheFilterEdge) {
+    const std::string dir = temp_dir("window-warn");
+    std::filesystem::create_directories(dir);
+    const std::string base = slurp(source("tests/app/short_case.yaml"));
+    const std::string from = "window: { spans: [2, 3] }";
+    ASSERT_NE(base.find(from), std::string::npos);
+    auto run_with_window = [&](const std::string& spans) {
+        std::string text = base;
+        text.replace(text.find(from), from.size(), "window: { spans: " + spans + " }");
+        const std::string name = dir + "/w" + spans.substr(1, 1) + spans.substr(4, 1);
+        { std::ofstream(name + ".yaml") << text; }
+        const auto r = run_cli("run " + name + ".yaml --no-report -o " + name);
+        EXPECT_EQ(r.status, 0) << r.err;
+        return r.err;
+    };
+    const std::string early = run_with_window("[2, 3]"), clear = run_with_window("[3, 3]"), late = run_with_window("[3, 4]");
+    EXPECT_NE(early.find("the start transient is in the statistics"), std::string::npos) << early;
+    EXPECT_EQ(early.find("the filter's edge"), std::string::npos) << early;
+    EXPECT_EQ(clear.find("the start transient"), std::string::npos) << clear;
+    EXPECT_EQ(clear.find("the filter's edge"), std::string::npos) << clear;
+    EXPECT_NE(late.find("the filter's edge is in the statistics"), std::string::npos) << late;
+}
+
 // A contact wire that leaves the strip (stagger beyond half the strip) stops the run with a message
 // saying when and where, keeps the results marked incomplete, and exits 3.
 TEST(Cli, LostContactSearchStopsTheRunAndKeepsIncompleteResults) {
