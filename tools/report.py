@@ -237,7 +237,7 @@ def pantograph_section(name, summ, data, results, idx, filter_text="low-pass"):
             ax.plot(pos, raw, color="tab:blue", lw=0.6, alpha=0.55, label="raw")
         if filt is not None and len(filt) == len(pos):
             ax.plot(pos, filt, color="tab:red", lw=1.3, label="filtered")
-        if summ and "mean_N" in summ:
+        if summ and summ.get("mean_N") is not None:
             ax.axhline(summ["mean_N"], color="k", lw=0.8, ls=":", label=f"mean in window {summ['mean_N']:.1f} N")
         ax.set_xlabel("distance along the track s [m]")
         ax.set_ylabel("contact force [N]")
@@ -359,7 +359,9 @@ def statistics_tables(summ):
         if key not in summ:
             continue
         v = summ[key]
-        if unit == "mm":
+        if v is None:  # no samples in the window: nothing was assessed
+            s = "—"
+        elif unit == "mm":
             s = f"{v * 1000:.1f} mm (at {summ.get('max_uplift_support_position_m', float('nan')):.1f} m)"
         elif unit == "%":
             s = f"{v:.3f} %"

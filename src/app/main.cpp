@@ -120,6 +120,7 @@ int main(int argc, char** argv) {
             return app::run_mb_peer(peer_channel, case_path, peer_sha);
         }
         if (*check) {
+            const ImmediateStopSignals stop_now;  // check writes nothing: Ctrl-C ends it at once
             const app::Prepared p = app::prepare(case_path);
             std::fputs(app::model_summary(p).c_str(), stdout);
             if (list_supports) std::fputs(app::supports_table(p).c_str(), stdout);

@@ -137,7 +137,10 @@ io::Summary assess(const Prepared& prep, const models::RunResult& r, const std::
         ps.window_to_m = to;
         // A pantograph that did not cover the whole window (a trailing one, or an interrupted run)
         // is assessed on the part it covered, and says so.
-        if (!rec.position_m.empty() && (rec.position_m.front() > from + 1e-6 || rec.position_m.back() < to - 1e-6)) {
+        // Within one step of travel counts as covered: a run stops on or just before its end position.
+        const double step = rec.position_m.size() > 1 ? std::abs(rec.position_m[1] - rec.position_m[0]) : 0.0;
+        const double tol = 1e-6 + step;
+        if (!rec.position_m.empty() && (rec.position_m.front() > from + tol || rec.position_m.back() < to - tol)) {
             ps.window_covered_from_m = std::max(from, rec.position_m.front());
             ps.window_covered_to_m = std::max(ps.window_covered_from_m, std::min(to, rec.position_m.back()));
             ps.window_partial = true;
@@ -355,6 +358,11 @@ std::string statistics_table(const io::Summary& s) {
         if (p.window_partial)
             out += fmt::format("  WARNING: this pantograph covered only {:.1f}–{:.1f} m of the window; the statistics "
                                "are for that part\n", p.window_covered_from_m, p.window_covered_to_m);
+        if (p.stats.samples == 0) {
+            out += "  WARNING: no samples in the analysis window: nothing was assessed (statistics null in "
+                   "summary.json, EN 50367 not passed)\n";
+            continue;
+        }
         out += fmt::format("  mean Fm                {:9.2f} N   (EN 50367 target {:.1f} N)\n", p.stats.mean_N,
                            p.en50367.mean_target_N);
         out += fmt::format("  standard deviation     {:9.2f} N\n", p.stats.std_N);
@@ -409,7 +417,10 @@ void warn_about_window_edges(const Prepared& prep, const models::RunResult& r, c
 io::Summary run_case(const std::string& case_path, const std::string& out_dir, const RunOptions& options) {
     const bool quiet = options.quiet;
     io::ensure_output_directory(out_dir);
-    const Prepared prep = prepare(case_path);
+    const Prepared prep = [&] {
+        const ImmediateStopSignals stop_now;  // nothing is written yet: Ctrl-C ends the process at once
+        return prepare(case_path);
+    }();
     if (const double per_wave = elements_per_wave_ahead(prep.kase, prep.catenary); !quiet && per_wave < kElementsPerWaveAhead)
         std::fprintf(stderr,
                      "railcosim: warning: %d elements between droppers give %.1f contact-wire elements per wave running "
@@ -437,6 +448,11 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
         cosim == "none" ? models::run_pantograph_catenary(prep.kase, *prep.track, prep.catenary, on_progress)
                         : run_cosimulated(prep, cosim, case_path, on_progress);
     progress.finish();
+    if (!quiet && r.stats.unconverged_steps > 0)
+        std::fprintf(stderr,
+                     "railcosim: warning: %ld time step(s) ended without the nonlinear forces converging to "
+                     "simulation.tolerance in %d iterations: check the contact stiffness and the time step\n",
+                     r.stats.unconverged_steps, prep.kase.simulation.max_iterations);
     if (options.verbose) {
         const models::RunStats& st = r.stats;
         std::fprintf(stderr,

@@ -573,6 +573,20 @@ void read_damping(const Ctx& ctx, const Field& f, DampingConfig& d) {
     over("steady_arms", d.steady_arms);
 }
 
+// Dropper bays of the span with the most droppers, and the beam elements they give: two wires,
+// elements_between_droppers in each bay of each span.
+double dropper_bays(const CatenaryConfig& c) {
+    std::size_t most_droppers = c.droppers.positions.size();
+    for (const SpanTableConfig& t : c.droppers.span_tables) most_droppers = std::max(most_droppers, t.positions.size());
+    return static_cast<double>(most_droppers) + 1.0;
+}
+
+long long estimated_beam_elements(const CatenaryConfig& c) {
+    const double total_spans = c.spans + c.ends.entry_spans + c.ends.exit_spans;
+    return static_cast<long long>(total_spans) * static_cast<long long>(dropper_bays(c)) *
+           c.mesh.elements_between_droppers * 2;
+}
+
 void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
     Map m(ctx, f,
           {"spans", "span_length", "contact_wire_height", "encumbrance", "stagger", "layout", "sections", "contact_wire",
@@ -667,13 +681,9 @@ void read_catenary(const Ctx& ctx, const Field& f, CatenaryConfig& c) {
             c.mesh.elements_between_droppers = static_cast<int>(integer(ctx, *e, 1, 100));
         }
     }
-    // Estimated beam elements: two wires, elements_between_droppers in each dropper bay.
     const double total_spans = c.spans + c.ends.entry_spans + c.ends.exit_spans;
-    std::size_t most_droppers = c.droppers.positions.size();
-    for (const SpanTableConfig& t : c.droppers.span_tables) most_droppers = std::max(most_droppers, t.positions.size());
-    const double bays = static_cast<double>(most_droppers) + 1.0;
-    const long long elements = static_cast<long long>(total_spans) * static_cast<long long>(bays) *
-                               c.mesh.elements_between_droppers * 2;
+    const double bays = dropper_bays(c);
+    const long long elements = estimated_beam_elements(c);
     constexpr long long kMaxElements = 2'000'000;
     if (elements > kMaxElements) {
         const Field& at = epd ? *epd : spans;
@@ -858,6 +868,11 @@ void read_analysis(const Ctx& ctx, const Field& f, AnalysisConfig& a, const Cate
     if (const Field* x = m.find("filter")) {
         Map fl(ctx, *x, {"cutoff", "order"});
         opt_positive(ctx, fl, "cutoff", dim::frequency, a.filter_cutoff);
+        // The standards' band is 0–20 Hz. Below 1 Hz the zero-phase filter needs longer than a run
+        // to settle (4 periods at its ends); above 1000 Hz the default 0.125 ms step no longer
+        // resolves it (a quarter period, checked against simulation.time_step too).
+        if (const Field* cf = fl.find("cutoff"))
+            check(ctx, *cf, a.filter_cutoff >= 1.0 && a.filter_cutoff <= 1000.0, "must lie between 1 Hz and 1000 Hz");
         if (const Field* o = fl.find("order")) a.filter_order = static_cast<int>(integer(ctx, *o, 1, 10));
     }
     if (const Field* x = m.find("supply")) a.supply = choice(ctx, *x, {"AC", "DC3kV", "DC1.5kV"});
@@ -913,6 +928,27 @@ void read_root(const Ctx& ctx, const YAML::Node& root, Case& c) {
         opt_non_negative(ctx, o, "sample_interval", dim::time, c.output.sample_interval);
         opt_positive(ctx, o, "catenary_interval", dim::time, c.output.catenary_interval);
         if (const Field* f = o.find("catenary_nodes")) c.output.catenary_nodes = choice(ctx, *f, {"all", "contact_wire", "none"});
+        // The catenary frames are held in memory until results.h5 is written: refuse a recording that
+        // cannot fit (about one node per beam element, 9 values of 8 bytes per node and frame).
+        if (c.output.catenary_nodes != "none") {
+            const double L = longest_span(c.catenary);
+            const double end = c.simulation.end_position > 0.0 ? c.simulation.end_position : c.catenary.spans * L;
+            const double duration = std::max(0.0, end - c.simulation.start_position) / c.simulation.speed;
+            const double every = std::max(c.output.catenary_interval, c.simulation.time_step);
+            const double nodes = static_cast<double>(estimated_beam_elements(c.catenary)) *
+                                 (c.output.catenary_nodes == "contact_wire" ? 0.5 : 1.0);
+            const double bytes = (std::floor(duration / every) + 1.0) * nodes * 9.0 * 8.0;
+            constexpr double kMaxCatenaryRecordBytes = 4e9;
+            if (bytes > kMaxCatenaryRecordBytes) {
+                const Field* f = o.find("catenary_interval");
+                if (!f) f = o.find("catenary_nodes");
+                ctx.fail(f ? f->line() : x->line(), f ? f->path : x->path,
+                         fmt::format("the catenary frames would take about {:.3g} GB ({:.3g} frames of {:.0f} nodes), "
+                                     "more than {:g} GB: give a longer catenary_interval, or catenary_nodes: "
+                                     "contact_wire or none",
+                                     bytes / 1e9, std::floor(duration / every) + 1.0, nodes, kMaxCatenaryRecordBytes / 1e9));
+            }
+        }
         // The statistics use every time step; the recorded samples must still show the filtered
         // force, so they resolve the cut-off with margin.
         const double limit = 1.0 / (4.0 * c.analysis.filter_cutoff);

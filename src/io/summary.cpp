@@ -23,6 +23,10 @@ nlohmann::json to_json(const Summary& s) {
         for (const auto& c : p.en50367.criteria)
             criteria.push_back({{"quantity", c.quantity}, {"rule", c.rule}, {"value", c.value}, {"limit", c.limit},
                                 {"pass", c.pass}});
+        // No sample in the window (never reached, or a window shorter than a step): the statistics
+        // do not exist, and are written as null rather than as zeros that look like results.
+        const bool assessed = p.stats.samples > 0;
+        auto stat = [assessed](double v) { return assessed ? json(v) : json(nullptr); };
         json entry = {
             {"name", p.name},
             {"window_m", {p.window_from_m, p.window_to_m}},
@@ -30,13 +34,13 @@ nlohmann::json to_json(const Summary& s) {
             {"window_covered_m", p.window_partial ? nlohmann::json::array({p.window_covered_from_m, p.window_covered_to_m})
                                                   : nlohmann::json::array({p.window_from_m, p.window_to_m})},
             {"samples", p.stats.samples},
-            {"mean_N", p.stats.mean_N},
-            {"std_N", p.stats.std_N},
-            {"stat_max_N", p.stats.stat_max_N},
-            {"stat_min_N", p.stats.stat_min_N},
-            {"max_N", p.stats.max_N},
-            {"min_N", p.stats.min_N},
-            {"loss_of_contact_percent", p.stats.loss_of_contact_percent},
+            {"mean_N", stat(p.stats.mean_N)},
+            {"std_N", stat(p.stats.std_N)},
+            {"stat_max_N", stat(p.stats.stat_max_N)},
+            {"stat_min_N", stat(p.stats.stat_min_N)},
+            {"max_N", stat(p.stats.max_N)},
+            {"min_N", stat(p.stats.min_N)},
+            {"loss_of_contact_percent", stat(p.stats.loss_of_contact_percent)},
             {"max_uplift_at_support_m", p.max_uplift_at_support_m},
             {"max_uplift_support_position_m", p.max_uplift_support_s_m},
             {"en50367", {{"mean_target_N", p.en50367.mean_target_N}, {"pass", p.en50367.pass}, {"criteria", criteria}}},
