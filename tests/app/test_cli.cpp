@@ -1,6 +1,8 @@
 // End-to-end tests of the command line: check, run, exit codes, determinism.
 #include <gtest/gtest.h>
 
+#include <csignal>
+
 #include <nlohmann/json.hpp>
 #include <sstream>
 #include <vector>
@@ -217,6 +219,49 @@ TEST(Cli, WarnsWhenTheWindowReachesTheStartTransientOrTheFilterEdge) {
     EXPECT_EQ(clear.find("the start transient"), std::string::npos) << clear;
     EXPECT_EQ(clear.find("the filter's edge"), std::string::npos) << clear;
     EXPECT_NE(late.find("the filter's edge is in the statistics"), std::string::npos) << late;
+}
+
+// A window the pantograph never reaches gives no statistics: summary.json holds null, not zeros that
+// read as results, EN 50367 is not passed, and the table says so.
+TEST(Cli, WindowNeverReachedGivesNullStatistics) {
+    const std::string dir = temp_dir("unreached");
+    std::filesystem::create_directories(dir);
+    std::string text = slurp(source("tests/app/short_case.yaml"));
+    const std::string from = "simulation: { speed: \"300 km/h\", time_step: \"1 ms\" }";
+    const std::string window = "window: { spans: [2, 3] }";
+    ASSERT_NE(text.find(from), std::string::npos);
+    ASSERT_NE(text.find(window), std::string::npos);
+    text.replace(text.find(from), from.size(), "simulation: { speed: \"300 km/h\", time_step: \"1 ms\", end_position: \"100 m\" }");
+    text.replace(text.find(window), window.size(), "window: { spans: [3, 4] }");
+    { std::ofstream(dir + "/case.yaml") << text; }
+    const auto r = run_cli("run " + dir + "/case.yaml --no-report -o " + dir + "/out");
+    ASSERT_EQ(r.status, 0) << r.err;
+    EXPECT_NE(r.out.find("no samples in the analysis window"), std::string::npos) << r.out;
+    const auto j = nlohmann::json::parse(slurp(dir + "/out/summary.json"));
+    const auto& p = j["pantographs"][0];
+    EXPECT_EQ(p["samples"].get<long>(), 0);
+    for (const char* k : {"mean_N", "std_N", "stat_max_N", "stat_min_N", "max_N", "min_N", "loss_of_contact_percent"})
+        EXPECT_TRUE(p[k].is_null()) << k;
+    EXPECT_FALSE(p["en50367"]["pass"].get<bool>());
+}
+
+// check writes nothing, so Ctrl-C ends it at once, also inside a long initialisation (200 spans),
+// where the time loop's polling of the stop flag never comes.
+TEST(Cli, SigintEndsCheckAtOnce) {
+    const std::string dir = temp_dir("check-int");
+    std::filesystem::create_directories(dir);
+    std::string text = slurp(source("examples/en50318/300kmh.yaml"));
+    const std::string from = "  spans: 10 ";
+    ASSERT_NE(text.find(from), std::string::npos);
+    text.replace(text.find(from), from.size(), "  spans: 200 ");
+    const std::string end = "end_position: \"600 m\"";
+    if (text.find(end) != std::string::npos) text.replace(text.find(end), end.size(), "end_position: \"0 m\"");
+    { std::ofstream(dir + "/case.yaml") << text; }
+    const std::string cmd = "sh -c '" + std::string(RAILCOSIM_BINARY) + " check " + dir +
+                            "/case.yaml >/dev/null 2>&1 & pid=$!; sleep 1; kill -INT $pid; wait $pid'";
+    const int raw = std::system(cmd.c_str());
+    ASSERT_TRUE(WIFEXITED(raw));
+    EXPECT_EQ(WEXITSTATUS(raw), 128 + SIGINT);  // killed by the signal, not finished (0) or failed (2, 3)
 }
 
 // A contact wire that leaves the strip (stagger beyond half the strip) stops the run with a message
