@@ -479,6 +479,31 @@ Built build_mesh(const CatenaryConfig& c, const Layout& lay, const std::vector<E
     return b;
 }
 
+// The likely cause of a mechanism in the initialisation's pinned model: a contact wire that is one
+// straight line (no stagger zig-zag and no pre-sag). Its supports and droppers then all act on
+// points of its own axis, and nothing stops the whole wire turning about it. Empty if no section's
+// contact wire is straight.
+std::string straight_contact_wire_hint(const Built& b) {
+    for (std::size_t r = 0; r < b.cw.size(); ++r) {
+        const std::vector<int>& nodes = b.cw[r].nodes;
+        if (nodes.size() < 3) continue;
+        const Eigen::Vector3d a = b.fe.nodes[static_cast<std::size_t>(nodes.front())].p0_W;
+        const Eigen::Vector3d axis = (b.fe.nodes[static_cast<std::size_t>(nodes.back())].p0_W - a).normalized();
+        double off = 0.0, length = 0.0;
+        for (int n : nodes) {
+            const Eigen::Vector3d d = b.fe.nodes[static_cast<std::size_t>(n)].p0_W - a;
+            off = std::max(off, (d - d.dot(axis) * axis).norm());
+            length = std::max(length, d.norm());
+        }
+        if (off <= 1e-9 * length)
+            return fmt::format(" The contact wire of section {} is one straight line (no stagger zig-zag and no "
+                               "pre-sag): its supports and droppers all act on its own axis, so nothing stops it "
+                               "turning about that axis. Give catenary.stagger alternating values or the droppers a "
+                               "pre-sag.", r + 1);
+    }
+    return {};
+}
+
 void pin_supports(Built& b) {
     for (int node : b.cw_support_nodes) b.fe.constraints.push_back(fem::Constraint::pinned(node));
     for (int node : b.mw_support_nodes) b.fe.constraints.push_back(fem::Constraint::pinned(node));
@@ -811,7 +836,13 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
         sys = fem::assemble(b.fe, fem::Matrices::stiffness);  // statics: M and C not needed
         // Every mesh update has the same elements, so K keeps its pattern (unless an entry happens to
         // be exactly zero in one geometry): the factorisation reuses its ordering and analysis.
-        if (!K_factor) K_factor.emplace(sys.K);
+        if (!K_factor) {
+            try {
+                K_factor.emplace(sys.K);
+            } catch (const NumericalError& e) {
+                throw NumericalError(std::string(e.what()) + straight_contact_wire_hint(b));
+            }
+        }
         else K_factor->refactorise(sys.K);
         const fem::FactorisedSpd& K = *K_factor;
         if (iter == 1) {

@@ -5,6 +5,7 @@
 
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <utility>
 #include <vector>
 
 #include "cli_runner.hpp"
@@ -18,6 +19,21 @@ std::string temp_dir(const std::string& name) {
     const auto d = std::filesystem::temp_directory_path() / ("railcosim-test-" + std::to_string(::getpid()) + "-" + name);
     std::filesystem::remove_all(d);
     return d.string();
+}
+// The case at `source_path` with each `from` replaced once by its `to`, written to dir/case.yaml
+// (dir created); returns that path.
+std::string edited_case(const std::string& dir, const std::string& source_path,
+                        const std::vector<std::pair<std::string, std::string>>& edits) {
+    std::filesystem::create_directories(dir);
+    std::string text = slurp(source_path);
+    for (const auto& [from, to] : edits) {
+        const auto at = text.find(from);
+        EXPECT_NE(at, std::string::npos) << from;
+        if (at != std::string::npos) text.replace(at, from.size(), to);
+    }
+    const std::string path = dir + "/case.yaml";
+    std::ofstream(path) << text;
+    return path;
 }
 }  // namespace
 
@@ -225,15 +241,10 @@ TEST(Cli, WarnsWhenTheWindowReachesTheStartTransientOrTheFilterEdge) {
 // read as results, EN 50367 is not passed, and the table says so.
 TEST(Cli, WindowNeverReachedGivesNullStatistics) {
     const std::string dir = temp_dir("unreached");
-    std::filesystem::create_directories(dir);
-    std::string text = slurp(source("tests/app/short_case.yaml"));
-    const std::string from = "simulation: { speed: \"300 km/h\", time_step: \"1 ms\" }";
-    const std::string window = "window: { spans: [2, 3] }";
-    ASSERT_NE(text.find(from), std::string::npos);
-    ASSERT_NE(text.find(window), std::string::npos);
-    text.replace(text.find(from), from.size(), "simulation: { speed: \"300 km/h\", time_step: \"1 ms\", end_position: \"100 m\" }");
-    text.replace(text.find(window), window.size(), "window: { spans: [3, 4] }");
-    { std::ofstream(dir + "/case.yaml") << text; }
+    edited_case(dir, source("tests/app/short_case.yaml"),
+                {{"simulation: { speed: \"300 km/h\", time_step: \"1 ms\" }",
+                  "simulation: { speed: \"300 km/h\", time_step: \"1 ms\", end_position: \"100 m\" }"},
+                 {"window: { spans: [2, 3] }", "window: { spans: [3, 4] }"}});
     const auto r = run_cli("run " + dir + "/case.yaml --no-report -o " + dir + "/out");
     ASSERT_EQ(r.status, 0) << r.err;
     EXPECT_NE(r.out.find("no samples in the analysis window"), std::string::npos) << r.out;
@@ -249,19 +260,25 @@ TEST(Cli, WindowNeverReachedGivesNullStatistics) {
 // where the time loop's polling of the stop flag never comes.
 TEST(Cli, SigintEndsCheckAtOnce) {
     const std::string dir = temp_dir("check-int");
-    std::filesystem::create_directories(dir);
-    std::string text = slurp(source("examples/en50318/300kmh.yaml"));
-    const std::string from = "  spans: 10 ";
-    ASSERT_NE(text.find(from), std::string::npos);
-    text.replace(text.find(from), from.size(), "  spans: 200 ");
-    const std::string end = "end_position: \"600 m\"";
-    if (text.find(end) != std::string::npos) text.replace(text.find(end), end.size(), "end_position: \"0 m\"");
-    { std::ofstream(dir + "/case.yaml") << text; }
+    edited_case(dir, source("examples/en50318/300kmh.yaml"), {{"  spans: 10 ", "  spans: 200 "}});
     const std::string cmd = "sh -c '" + std::string(RAILCOSIM_BINARY) + " check " + dir +
                             "/case.yaml >/dev/null 2>&1 & pid=$!; sleep 1; kill -INT $pid; wait $pid'";
     const int raw = std::system(cmd.c_str());
     ASSERT_TRUE(WIFEXITED(raw));
     EXPECT_EQ(WEXITSTATUS(raw), 128 + SIGINT);  // killed by the signal, not finished (0) or failed (2, 3)
+}
+
+// A straight contact wire (no zig-zag, no pre-sag) is a mechanism in the pinned initialisation model:
+// it can turn about its own axis. check says so and what to give, rather than only "not positive
+// definite" (user guide §2.3). A constant offset is as straight as none.
+TEST(Cli, StraightContactWireIsExplained) {
+    const std::string dir = temp_dir("straight");
+    edited_case(dir, source("tests/app/short_case.yaml"),
+                {{"stagger: [\"0.2 m\", \"-0.2 m\"]", "stagger: [\"0.2 m\", \"0.2 m\"]"}});
+    const auto r = run_cli("check " + dir + "/case.yaml");
+    EXPECT_EQ(r.status, 3) << r.err;
+    EXPECT_NE(r.err.find("is one straight line"), std::string::npos) << r.err;
+    EXPECT_NE(r.err.find("catenary.stagger"), std::string::npos) << r.err;
 }
 
 // A contact wire that leaves the strip (stagger beyond half the strip) stops the run with a message
