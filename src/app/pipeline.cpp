@@ -418,7 +418,9 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
     const bool quiet = options.quiet;
     io::ensure_output_directory(out_dir);
     const Prepared prep = [&] {
-        const ImmediateStopSignals stop_now;  // nothing is written yet: Ctrl-C ends the process at once
+        // Nothing of this case is written yet: Ctrl-C ends the process at once. (In `validate`, the
+        // cases already run keep their complete results; the table is not printed.)
+        const ImmediateStopSignals stop_now;
         return prepare(case_path);
     }();
     if (const double per_wave = elements_per_wave_ahead(prep.kase, prep.catenary); !quiet && per_wave < kElementsPerWaveAhead)

@@ -1,5 +1,7 @@
 #include "app/validate.hpp"
 
+#include <limits>
+
 #include <cstdio>
 #include <filesystem>
 #include <fmt/format.h>
@@ -33,8 +35,9 @@ std::vector<ValidationRow> validate_en50318(const io::PantographSummary& p, int 
     const auto& ranges = en50318_ranges(speed_kmh);
     for (std::size_t i = 0; i < ranges.size(); ++i) {
         const AcceptanceRange& a = ranges[i];
-        const double v = values[i];
-        rows.push_back({a.quantity, a.unit, a.lo, a.hi, v, v >= a.lo && v <= a.hi});
+        // No sample in the window: nothing was assessed, and no range is met (NaN, shown as nan / null).
+        const double v = p.stats.samples > 0 ? values[i] : std::numeric_limits<double>::quiet_NaN();
+        rows.push_back({a.quantity, a.unit, a.lo, a.hi, v, p.stats.samples > 0 && v >= a.lo && v <= a.hi});
     }
     return rows;
 }

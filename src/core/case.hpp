@@ -256,6 +256,10 @@ struct ContactConfig {
     SourceRef source;
 };
 
+// The Newmark step when a case gives none (simulation.time_step = 0), from the convergence study
+// (docs/convergence.md). Here so that the loader's checks and the run use the same value.
+constexpr double kDefaultTimeStep_s = 0.125e-3;
+
 struct SimulationConfig {
     double speed = 0.0;             // m/s (case file: km/h), required
     double time_step = 0.0;         // s, Newmark fixed step; 0 = the default 0.125 ms (docs/convergence.md)

@@ -22,7 +22,8 @@ struct WireContactRecord {
 
 struct PantographRecord {
     std::string name;
-    // One sample per recorded time step (output.sample_interval).
+    // One sample per time step during the run (the assessment uses them all); the outputs keep
+    // every RunResult::output_every-th (output.sample_interval, models::keep_output_samples).
     std::vector<double> time_s, position_m, force_N;
     std::vector<double> lateral_on_strip_m;  // contact point on the strip, from its centre (+ to the left)
     std::vector<double> head_height_m;       // strip surface above the running surface

@@ -131,6 +131,7 @@ Eigen::MatrixXd FactorisedSpd::solve(const Eigen::MatrixXd& B) const {
 }
 
 long FactorisedSpd::factor_nonzeros() const {
+    if (!impl_->L) return 0;  // after a refused refactorise()
     const auto* p = static_cast<const int*>(impl_->L->p);
     return impl_->L->is_super ? 0L : static_cast<long>(p[impl_->L->n]);
 }

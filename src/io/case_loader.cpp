@@ -1,5 +1,7 @@
 #include "io/case_loader.hpp"
 
+#include <unistd.h>
+
 #include "core/text.hpp"
 
 #include <fmt/format.h>
@@ -883,6 +885,44 @@ const Names kRootKeys = {"schema",   "name",        "description", "track",
                                                             "catenary", "pantographs", "contact",     "simulation",
                                                             "analysis", "output"};
 
+// The catenary frames (output.catenary_nodes, every output.catenary_interval, rounded to whole
+// steps as the run does) are held in memory until results.h5 is written: refuse a recording that
+// would take more than half of this machine's memory (about one node per beam element, 9 values of
+// 8 bytes per node and frame). The defaults are checked too, with or without an output section.
+void check_catenary_record_fits(const Ctx& ctx, const Map& root, const Case& c) {
+    if (c.output.catenary_nodes == "none") return;
+    const double dt = c.simulation.time_step > 0.0 ? c.simulation.time_step : kDefaultTimeStep_s;
+    const double end = c.simulation.end_position != 0.0 ? c.simulation.end_position
+                                                        : c.catenary.spans * longest_span(c.catenary);
+    const double steps = std::floor(std::max(0.0, end - c.simulation.start_position) / (c.simulation.speed * dt));
+    const double every = std::max(1.0, std::round(c.output.catenary_interval / dt));
+    const double frames = std::floor(steps / every) + 1.0;
+    const double nodes = static_cast<double>(estimated_beam_elements(c.catenary)) *
+                         (c.output.catenary_nodes == "contact_wire" ? 0.5 : 1.0);
+    const double bytes = frames * nodes * 9.0 * 8.0;
+    const double limit = 0.5 * static_cast<double>(sysconf(_SC_PHYS_PAGES)) * static_cast<double>(sysconf(_SC_PAGE_SIZE));
+    if (limit <= 0.0 || bytes <= limit) return;
+    // Point at the key to change: output.catenary_interval or catenary_nodes if given, else the
+    // output section, else (no output section: the defaults are at fault) the catenary.
+    int line = root.line();
+    std::string where = "output.catenary_interval";
+    if (const Field* out = root.find("output")) {
+        const Map o(ctx, *out, {"sample_interval", "catenary_interval", "catenary_nodes"});
+        const Field* at = o.find("catenary_interval");
+        if (!at) at = o.find("catenary_nodes");
+        if (!at) at = out;
+        line = at->line();
+        where = at->path;
+    } else if (const Field* catenary = root.find("catenary")) {
+        line = catenary->line();
+    }
+    ctx.fail(line, where,
+             fmt::format("the catenary frames would take about {:.3g} GB ({:.3g} frames of {:.0f} nodes), more than "
+                         "half of this machine's memory ({:.3g} GB): give output.catenary_interval a longer interval, "
+                         "or output.catenary_nodes: contact_wire or none",
+                         bytes / 1e9, frames, nodes, limit / 1e9));
+}
+
 void read_root(const Ctx& ctx, const YAML::Node& root, Case& c) {
     const Field rf{root, "", 0};
     if (!root.IsMap())
@@ -928,27 +968,6 @@ void read_root(const Ctx& ctx, const YAML::Node& root, Case& c) {
         opt_non_negative(ctx, o, "sample_interval", dim::time, c.output.sample_interval);
         opt_positive(ctx, o, "catenary_interval", dim::time, c.output.catenary_interval);
         if (const Field* f = o.find("catenary_nodes")) c.output.catenary_nodes = choice(ctx, *f, {"all", "contact_wire", "none"});
-        // The catenary frames are held in memory until results.h5 is written: refuse a recording that
-        // cannot fit (about one node per beam element, 9 values of 8 bytes per node and frame).
-        if (c.output.catenary_nodes != "none") {
-            const double L = longest_span(c.catenary);
-            const double end = c.simulation.end_position > 0.0 ? c.simulation.end_position : c.catenary.spans * L;
-            const double duration = std::max(0.0, end - c.simulation.start_position) / c.simulation.speed;
-            const double every = std::max(c.output.catenary_interval, c.simulation.time_step);
-            const double nodes = static_cast<double>(estimated_beam_elements(c.catenary)) *
-                                 (c.output.catenary_nodes == "contact_wire" ? 0.5 : 1.0);
-            const double bytes = (std::floor(duration / every) + 1.0) * nodes * 9.0 * 8.0;
-            constexpr double kMaxCatenaryRecordBytes = 4e9;
-            if (bytes > kMaxCatenaryRecordBytes) {
-                const Field* f = o.find("catenary_interval");
-                if (!f) f = o.find("catenary_nodes");
-                ctx.fail(f ? f->line() : x->line(), f ? f->path : x->path,
-                         fmt::format("the catenary frames would take about {:.3g} GB ({:.3g} frames of {:.0f} nodes), "
-                                     "more than {:g} GB: give a longer catenary_interval, or catenary_nodes: "
-                                     "contact_wire or none",
-                                     bytes / 1e9, std::floor(duration / every) + 1.0, nodes, kMaxCatenaryRecordBytes / 1e9));
-            }
-        }
         // The statistics use every time step; the recorded samples must still show the filtered
         // force, so they resolve the cut-off with margin.
         const double limit = 1.0 / (4.0 * c.analysis.filter_cutoff);
@@ -957,6 +976,7 @@ void read_root(const Ctx& ctx, const YAML::Node& root, Case& c) {
                      fmt::format("sampling too coarse for the {:g} Hz filter: at most {:g} ms (a quarter of the cut-off period)",
                                  c.analysis.filter_cutoff, limit * 1e3));
     }
+    check_catenary_record_fits(ctx, m, c);
 }
 
 // Counts the documents of the stream (0, 1 or 2 = "more than one") from parser events, without

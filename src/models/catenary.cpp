@@ -856,13 +856,13 @@ CatenaryModel build_catenary(const CatenaryConfig& c, const geometry::TrackGeome
                 const Eigen::Index m = std::min<Eigen::Index>(4, nd - j0);
                 Eigen::MatrixXd H(sys.n, m);
                 Eigen::VectorXd unit_T = Eigen::VectorXd::Zero(nd);
-                for (Eigen::Index c = 0; c < m; ++c) {
-                    unit_T[j0 + c] = 1.0;
-                    H.col(c) = prestress_load(b, sys, unit_T);
-                    unit_T[j0 + c] = 0.0;
+                for (Eigen::Index col = 0; col < m; ++col) {
+                    unit_T[j0 + col] = 1.0;
+                    H.col(col) = prestress_load(b, sys, unit_T);
+                    unit_T[j0 + col] = 0.0;
                 }
                 const Eigen::MatrixXd W = K.solve(H);
-                for (Eigen::Index c = 0; c < m; ++c) J.col(j0 + c) = residual(b, sys, W, c);
+                for (Eigen::Index col = 0; col < m; ++col) J.col(j0 + col) = residual(b, sys, W, col);
             }
             J_lu.compute(J);
         }

@@ -250,7 +250,7 @@ private:
 // docs/convergence.md). 0.25 ms (the default until 2026-12-14) misses that 1 % rule at 300 km/h:
 // the actual maximum moves by 1.02 % when the step is halved, Fm − 3σ by 1.63 % and the actual
 // minimum by 1.35 % when the mesh is doubled. 1 ms underestimates σ by 11 % at 300 km/h.
-double default_time_step(const Case&) { return 0.125e-3; }
+double default_time_step(const Case&) { return kDefaultTimeStep_s; }
 
 double time_step(const Case& c) { return c.simulation.time_step > 0.0 ? c.simulation.time_step : default_time_step(c); }
 

@@ -1,4 +1,4 @@
-# malformed: catenary frames at every step of every node, far more memory than a machine has
+# malformed: catenary frames of every node at every 1 µs step, some 1e15 bytes, more than any machine has
 # expect-key: output.catenary_interval
 # expect-line: 62
 # expect-message: the catenary frames would take about
@@ -49,7 +49,7 @@ pantographs:
 contact: { model: penalty, stiffness: "50 kN/m" }
 simulation:
   speed: "300 km/h"
-  time_step: "0.125 ms"
+  time_step: "0.001 ms"
   start_position: "0 m"
   end_position: "600 m"
   tolerance: "1e-9 m"
