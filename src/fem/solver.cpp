@@ -17,6 +17,7 @@ struct FactorisedSpd::Impl {
     cholmod_factor* L = nullptr;
     cholmod_dense *X = nullptr, *Y = nullptr, *E = nullptr;
     std::vector<int> outer, inner;  // pattern of the analysed matrix, for refactorise()
+    long analyses = 0;
     Impl() {
         cholmod_start(&c);
         // Simplicial LDLᵀ: no BLAS (and no BLAS threads) in factorisation or solve, so the
@@ -86,6 +87,7 @@ void FactorisedSpd::factorise(const SparseMatrix& A, bool reuse_analysis) {
     if (!reuse_analysis) {
         cholmod_free_factor(&impl_->L, &impl_->c);
         impl_->L = cholmod_analyze(&S, &impl_->c);
+        ++impl_->analyses;
         impl_->outer.assign(A.outerIndexPtr(), A.outerIndexPtr() + A.outerSize() + 1);
         impl_->inner.assign(A.innerIndexPtr(), A.innerIndexPtr() + A.nonZeros());
     }
@@ -129,6 +131,8 @@ Eigen::MatrixXd FactorisedSpd::solve(const Eigen::MatrixXd& B) const {
     cholmod_free_dense(&Xd, &impl_->c);
     return X;
 }
+
+long FactorisedSpd::analyses() const { return impl_->analyses; }
 
 long FactorisedSpd::factor_nonzeros() const {
     if (!impl_->L) return 0;  // after a refused refactorise()

@@ -40,6 +40,7 @@ public:
     void refactorise(const SparseMatrix& A);
     int size() const { return n_; }
     long factor_nonzeros() const;  // nnz(L), for the benchmark
+    long analyses() const;         // symbolic analyses done so far (1 + refactorise() calls with a new pattern)
 
 private:
     void factorise(const SparseMatrix& A, bool reuse_analysis);

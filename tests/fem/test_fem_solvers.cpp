@@ -414,9 +414,11 @@ TEST(FemSolversFactorisation, RefactoriseEqualsAFreshFactorisation) {
 
     FactorisedSpd F(K1);
     F.refactorise(K2);
+    EXPECT_EQ(F.analyses(), 1);  // the same pattern: the analysis is reused
     const VectorXd x2 = solved(F), x2_fresh = solved(FactorisedSpd(K2));
     for (int i = 0; i < sys.n; ++i) ASSERT_EQ(x2[i], x2_fresh[i]) << i;
     F.refactorise(K3);
+    EXPECT_EQ(F.analyses(), 2);  // a new pattern: analysed afresh
     const VectorXd x3 = solved(F);
     EXPECT_LT((K3 * x3 - rhs).norm(), 1e-10 * rhs.norm());
     const VectorXd x3_fresh = solved(FactorisedSpd(K3));
@@ -425,7 +427,9 @@ TEST(FemSolversFactorisation, RefactoriseEqualsAFreshFactorisation) {
     SparseMatrix bad = K1;
     bad.coeffRef(0, 0) = -1.0;
     EXPECT_THROW(F.refactorise(bad), railcosim::NumericalError);
+    EXPECT_EQ(F.analyses(), 3);  // K1's pattern, not K3's: analysed, then refused
     F.refactorise(K1);
+    EXPECT_EQ(F.analyses(), 4);  // the same pattern, but nothing is kept after a refusal
     const VectorXd x1 = solved(F), x1_fresh = solved(FactorisedSpd(K1));
     for (int i = 0; i < sys.n; ++i) ASSERT_EQ(x1[i], x1_fresh[i]) << i;
 }
