@@ -19,24 +19,19 @@ void install_stop_signal_handlers() {
     sigaction(SIGTERM, &sa, nullptr);
 }
 
-struct ImmediateStopSignals::Saved {
-    struct sigaction int_action {}, term_action {};
-};
-
-ImmediateStopSignals::ImmediateStopSignals() : saved_(new Saved) {
+ImmediateStopSignals::ImmediateStopSignals() {
     struct sigaction dfl {};
     dfl.sa_handler = SIG_DFL;
     sigemptyset(&dfl.sa_mask);
-    sigaction(SIGINT, &dfl, &saved_->int_action);
-    sigaction(SIGTERM, &dfl, &saved_->term_action);
+    sigaction(SIGINT, &dfl, &saved_int_);
+    sigaction(SIGTERM, &dfl, &saved_term_);
     // A signal that came before is still honoured: stop now, as its handler would have asked.
     if (const int sig = stop_signal()) std::raise(sig);
 }
 
 ImmediateStopSignals::~ImmediateStopSignals() {
-    sigaction(SIGINT, &saved_->int_action, nullptr);
-    sigaction(SIGTERM, &saved_->term_action, nullptr);
-    delete saved_;
+    sigaction(SIGINT, &saved_int_, nullptr);
+    sigaction(SIGTERM, &saved_term_, nullptr);
 }
 
 int stop_signal() { return g_stop.load(std::memory_order_relaxed); }

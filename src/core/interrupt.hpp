@@ -2,6 +2,8 @@
 // stop_signal() and end the run at a step boundary, keeping what they have (marked incomplete).
 #pragma once
 
+#include <csignal>
+
 namespace railcosim {
 
 void install_stop_signal_handlers();
@@ -18,8 +20,7 @@ public:
     ImmediateStopSignals& operator=(const ImmediateStopSignals&) = delete;
 
 private:
-    struct Saved;
-    Saved* saved_;
+    struct sigaction saved_int_ {}, saved_term_ {};
 };
 // 0 while no stop was requested, else the signal number (SIGINT or SIGTERM).
 int stop_signal();

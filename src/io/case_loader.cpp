@@ -770,6 +770,15 @@ void read_contact(const Ctx& ctx, const Field& f, ContactConfig& c) {
     c.source = SourceRef{ctx.file, m.line(), m.path()};
 }
 
+// A sampling interval (the time step, the output's) must resolve the filter's cut-off with margin:
+// at most a quarter of its period. `what` is the start of the message, with {:g} for the cut-off.
+void check_resolves_filter(const Ctx& ctx, const Field& f, double interval, double cutoff, const char* what) {
+    const double limit = 1.0 / (4.0 * cutoff);
+    check(ctx, f, interval <= limit,
+          fmt::format(fmt::runtime(std::string(what) + ": at most {:g} ms (a quarter of the cut-off period)"), cutoff,
+                      limit * 1e3));
+}
+
 void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const CatenaryConfig& cat, double filter_cutoff) {
     Map m(ctx, f, {"speed", "time_step", "start_position", "end_position", "tolerance", "max_iterations", "integrator",
                    "hht_alpha", "cosim", "mb_relative_tolerance"});
@@ -782,12 +791,8 @@ void read_simulation(const Ctx& ctx, const Field& f, SimulationConfig& s, const 
     if (const Field* x = m.find("time_step")) {
         s.time_step = non_negative(ctx, *x, dim::time);
         check(ctx, *x, s.time_step < 0.1, "must be less than 0.1 s (0 chooses the default)");
-        // The contact force is low-pass filtered at the step rate (analysis.filter): the step must
-        // resolve the cut-off with margin, as output.sample_interval must.
-        const double limit = 1.0 / (4.0 * filter_cutoff);
-        check(ctx, *x, s.time_step <= limit,
-              fmt::format("too long for the {:g} Hz filter of the contact force: at most {:g} ms (a quarter of the cut-off period)",
-                          filter_cutoff, limit * 1e3));
+        // The contact force is low-pass filtered at the step rate (analysis.filter).
+        check_resolves_filter(ctx, *x, s.time_step, filter_cutoff, "too long for the {:g} Hz filter of the contact force");
     }
     // With layout rules the spans are known only once laid on the track: check against the longest
     // span the rules allow here; app::prepare checks the positions again on the built layout.
@@ -968,13 +973,10 @@ void read_root(const Ctx& ctx, const YAML::Node& root, Case& c) {
         opt_non_negative(ctx, o, "sample_interval", dim::time, c.output.sample_interval);
         opt_positive(ctx, o, "catenary_interval", dim::time, c.output.catenary_interval);
         if (const Field* f = o.find("catenary_nodes")) c.output.catenary_nodes = choice(ctx, *f, {"all", "contact_wire", "none"});
-        // The statistics use every time step; the recorded samples must still show the filtered
-        // force, so they resolve the cut-off with margin.
-        const double limit = 1.0 / (4.0 * c.analysis.filter_cutoff);
-        if (const Field* f = o.find("sample_interval"); f && c.output.sample_interval > limit)
-            ctx.fail(f->line(), f->path,
-                     fmt::format("sampling too coarse for the {:g} Hz filter: at most {:g} ms (a quarter of the cut-off period)",
-                                 c.analysis.filter_cutoff, limit * 1e3));
+        // The statistics use every time step; the recorded samples must still show the filtered force.
+        if (const Field* f = o.find("sample_interval"))
+            check_resolves_filter(ctx, *f, c.output.sample_interval, c.analysis.filter_cutoff,
+                                  "sampling too coarse for the {:g} Hz filter");
     }
     check_catenary_record_fits(ctx, m, c);
 }
