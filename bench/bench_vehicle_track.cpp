@@ -139,7 +139,18 @@ void BM_VehicleTrackCostRatio(benchmark::State& state) {
         t0 = thread_cpu_s();
         const models::VehicleTrackResult c2 = models::run_vehicle_track(*f.vehicle, *f.rails, *f.fe, o2);
         const double cpu_flexible2 = thread_cpu_s() - t0;
-        if (!a.complete || !b.complete || !c.complete || !c2.complete) state.SkipWithError("a run stopped");
+        // The flexible run with the iterations after the first on influence columns
+        // (VehicleTrackOptions::influence_iterations; not the default: dearer here, docs/vehicle-track.md "Cost").
+        models::VehicleTrackOptions o3 = o;
+        o3.influence_iterations = true;
+        t0 = thread_cpu_s();
+        const models::VehicleTrackResult c3 = models::run_vehicle_track(*f.vehicle, *f.rails, *f.fe, o3);
+        const double cpu_flexible3 = thread_cpu_s() - t0;
+        state.counters["cpu_flexible_influence_s"] = cpu_flexible3;
+        state.counters["flexible_influence_over_rigid"] = cpu_flexible3 / cpu_rigid;
+        state.counters["flex_influence_solves"] = static_cast<double>(c3.track_solves);
+        state.counters["flex_influence_columns"] = static_cast<double>(c3.track_influence_columns);
+        if (!a.complete || !b.complete || !c.complete || !c2.complete || !c3.complete) state.SkipWithError("a run stopped");
         state.counters["cpu_flexible_x02_s"] = cpu_flexible2;
         state.counters["flexible_x02_over_rigid"] = cpu_flexible2 / cpu_rigid;
         state.counters["flex_x02_solves"] = static_cast<double>(c2.track_solves);

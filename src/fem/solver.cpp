@@ -165,9 +165,61 @@ Newmark Newmark::hht(const FeSystem& sys, double dt, double alpha) {
     return Newmark(sys, dt, 0.25 * (1.0 - alpha) * (1.0 - alpha), 0.5 * (1.0 - 2.0 * alpha), alpha);
 }
 
+void Newmark::fuse_products() {
+    if (alpha_ != 0.0) return;  // HHT: the two products (header)
+    const int n = sys_.n;
+    kc_outer_.assign(static_cast<std::size_t>(n) + 1, 0);
+    kc_inner_.clear();
+    kc_k_.clear();
+    kc_c_.clear();
+    kc_inner_.reserve(static_cast<std::size_t>(K_lower_.nonZeros() + C_lower_.nonZeros()));
+    for (int j = 0; j < n; ++j) {  // merge the two sorted columns
+        SparseMatrix::InnerIterator k(K_lower_, j), c(C_lower_, j);
+        while (k || c) {
+            const int rk = k ? static_cast<int>(k.row()) : n, rc = c ? static_cast<int>(c.row()) : n;
+            const int r = std::min(rk, rc);
+            kc_inner_.push_back(r);
+            kc_k_.push_back(rk == r ? k.value() : 0.0);
+            kc_c_.push_back(rc == r ? c.value() : 0.0);
+            if (rk == r) ++k;
+            if (rc == r) ++c;
+        }
+        kc_outer_[static_cast<std::size_t>(j) + 1] = static_cast<int>(kc_inner_.size());
+    }
+    fused_ = true;
+}
+
 void Newmark::predict(const FeState& s, const Eigen::VectorXd* f_nl_prev) {
     d_pred_ = s.d + dt_ * s.v + (0.5 * dt_ * dt_ * (1.0 - 2.0 * beta_)) * s.a;   // Eq. 11.5
     v_pred_ = s.v + (dt_ * (1.0 - gamma_)) * s.a;                                 // Eq. 11.6
+    if (fused_) {
+        // rhs0 = f_const − K d̃ − C ṽ over the lower triangle: entry (i, j), i > j, acts on row i
+        // through column j and on row j through column i (symmetry).
+        rhs0_ = sys_.f_const;
+        const double* __restrict d = d_pred_.data();
+        const double* __restrict v = v_pred_.data();
+        double* __restrict y = rhs0_.data();
+        const int* outer = kc_outer_.data();
+        const int* inner = kc_inner_.data();
+        const double* kk = kc_k_.data();
+        const double* cc = kc_c_.data();
+        for (int j = 0; j < sys_.n; ++j) {
+            const double dj = d[j], vj = v[j];
+            double yj = 0.0;
+            for (int p = outer[j]; p < outer[j + 1]; ++p) {
+                const int i = inner[p];
+                if (i == j) {
+                    yj += kk[p] * dj + cc[p] * vj;
+                } else {
+                    y[i] -= kk[p] * dj + cc[p] * vj;
+                    yj += kk[p] * d[i] + cc[p] * v[i];
+                }
+            }
+            y[j] -= yj;
+        }
+        t_next_ = s.t + dt_;
+        return;
+    }
     // K and C are symmetric: only their lower triangles are stored here and multiplied as
     // self-adjoint matrices, which halves the memory traffic of the step's two products.
     rhs0_.noalias() = sys_.f_const;

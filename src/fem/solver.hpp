@@ -36,6 +36,7 @@
 #include <Eigen/Dense>
 #include <memory>
 #include <span>
+#include <vector>
 
 #include "fem/model.hpp"
 
@@ -135,12 +136,21 @@ public:
     const Eigen::VectorXd& predicted_v() const { return v_pred_; }
     // Number of solves with the factorised matrix since construction.
     long solves() const override { return solves_; }
+    // Opt-in (the track, TrackSubsystem): K and C kept as one lower triangle on the union of their
+    // patterns, and predict's two products f_const − K d̃ − C ṽ done in one pass over it (one index
+    // stream, one pass over the result). The sums are taken in another order than the two
+    // products', so the round-off differs: the catenary keeps the two products (its results stay
+    // bit-identical). Trapezoidal rule and Newmark only (α = 0; HHT keeps the two products).
+    void fuse_products();
 
 private:
     const FeSystem& sys_;
     double dt_, beta_, gamma_, alpha_;
     FactorisedSpd A_;
     SparseMatrix K_lower_, C_lower_;  // lower triangles of the symmetric K and C
+    std::vector<int> kc_outer_, kc_inner_;   // fuse_products(): the union pattern (compressed columns)
+    std::vector<double> kc_k_, kc_c_;        // K and C on it (zero where one has no entry)
+    bool fused_ = false;
     Eigen::VectorXd d_pred_, v_pred_, rhs0_, rhs_;
     double t_next_ = 0.0;
     long solves_ = 0;

@@ -72,6 +72,13 @@ void TrackSubsystem::start(const Eigen::VectorXd& d0, const TrackStepping& stepp
     given_ = stepping.given_substep_loads && stepping.substeps > 1;
     margin_ = stepping.active_margin_m;
     hysteresis_ = stepping.active_hysteresis_m;
+    influence_ = stepping.influence_iterations && lazy_;
+    fused_ = stepping.fused_products;
+    influence_capacity_ = std::max(stepping.influence_capacity, 1);
+    if (influence_ && !no_bars_) {
+        no_bars_ = std::make_unique<fem::SlackBars>(model_.fe, sys_);
+        RAILCOSIM_CHECK(no_bars_->size() == 0, "TrackSubsystem: the track has no tension-only bars");
+    }
     const int n = sys_.n;
     is_watched_.assign(static_cast<std::size_t>(n), 0);
     loaded_.reserve(64);
@@ -155,9 +162,21 @@ void TrackSubsystem::build_section(double lo, double hi) {
         sub_.reset();
     }
     // new, not make_unique: Newmark is not movable, and the conditional's prvalue is built in place.
-    nm_.reset(new fem::Newmark(hht_ ? fem::Newmark::hht(*sys, dt_, hht_alpha_) : fem::Newmark(*sys, dt_)));
+    auto* newmark = new fem::Newmark(hht_ ? fem::Newmark::hht(*sys, dt_, hht_alpha_) : fem::Newmark(*sys, dt_));
+    if (fused_) newmark->fuse_products();  // TrackStepping::fused_products (a no-op under HHT)
+    nm_.reset(newmark);
     w_ = nm_->nonlinear_weight();
     ++sections_;
+    if (influence_) {  // the columns are the section's (its factor): afresh
+        if (cols_) cols_done_ += cols_->computed();
+        cols_ = std::make_unique<InfluenceColumns>(*nm_, *no_bars_, nw_, influence_capacity_);
+        a1_.setZero(nw_);
+        f1w_.setZero(nw_);
+        f1_loaded_.clear();
+        dmark_.assign(static_cast<std::size_t>(nw_), -1);
+        dlist_.clear();
+        base_ = partial_ = false;
+    }
     all_ = {0, nw_};
     a0_.setZero(nw_);
     z_.setZero(nw_);
@@ -209,7 +228,8 @@ void TrackSubsystem::integrate_substeps() {
     scatter(wc_, cur_);
 }
 
-void TrackSubsystem::begin_step(long) {
+void TrackSubsystem::begin_step(long step) {
+    step_ = step;
     // Move the section when the last step's loads came within the margin of its ends.
     if (margin_ > 0.0 && !loaded_.empty() && (load_hi_ + margin_ > sec_hi_ || load_lo_ - margin_ < sec_lo_))
         build_section(load_lo_ - margin_, load_hi_ + margin_ + hysteresis_);
@@ -221,6 +241,13 @@ void TrackSubsystem::begin_step(long) {
     }
     loaded_.clear();
     had_load_ = false;
+    if (influence_) {
+        for (int i : f1_loaded_) f1w_[i] = 0.0;
+        f1_loaded_.clear();
+        for (const auto& e : dlist_) dmark_[static_cast<std::size_t>(e.first)] = -1;
+        dlist_.clear();
+        base_ = partial_ = false;
+    }
     if (given_) {  // the substeps are integrated by the first end_iteration, with the loads given
         for (std::size_t j = 0; j < fsub_.size(); ++j) {
             for (int i : fsub_loaded_[j]) fsub_[j][i] = 0.0;
@@ -314,10 +341,29 @@ double TrackSubsystem::end_iteration() {
         had_load_ = !loaded_.empty();
         solved_.clear();
         for (int a : loaded_) solved_.emplace_back(a, f_[a]);
+    } else if (lazy_ && influence_ && base_ && !loaded_.empty()) {
+        influence_iteration();  // a1 + w Σ z_j (f − f1)_j at the watched DOFs, no solve
+        had_load_ = true;
+        solved_.clear();
+        for (int a : loaded_) solved_.emplace_back(a, f_[a]);
     } else if (lazy_) {
         if (loaded_.empty()) nm_->solve_base(wc_);
         else nm_->solve(fw_, wc_);  // A a = r0 + w f
         scatter(wc_, cur_);
+        partial_ = false;
+        if (influence_) {  // the step's base for the iterations to come
+            for (int i : f1_loaded_) f1w_[i] = 0.0;
+            f1_loaded_.clear();
+            base_ = !loaded_.empty();
+            if (base_) {
+                a1_ = wc_.a;
+                for (int a : loaded_) {
+                    const int i = w_of_[static_cast<std::size_t>(a)];
+                    f1w_[i] = fw_[i];
+                    f1_loaded_.push_back(i);
+                }
+            }
+        }
         had_load_ = !loaded_.empty();
         solved_.clear();
         for (int a : loaded_) solved_.emplace_back(a, f_[a]);
@@ -341,7 +387,64 @@ double TrackSubsystem::end_iteration() {
     return change;
 }
 
+// TrackStepping::influence_iterations: the trial of the loads fw_ from the step's base solve,
+// a = a1 + w Σ_j z_j Δf_j with Δf = fw_ − f1w_ on the DOFs loaded in either, at the watched DOFs
+// only (d, v there by Newmark's Eq. 11.7–11.8, as a solve gives them).
+void TrackSubsystem::influence_iteration() {
+    for (const auto& e : dlist_) dmark_[static_cast<std::size_t>(e.first)] = -1;
+    dlist_.clear();
+    auto add = [&](int i) {
+        if (dmark_[static_cast<std::size_t>(i)] >= 0) return;
+        dmark_[static_cast<std::size_t>(i)] = static_cast<int>(dlist_.size());
+        dlist_.emplace_back(i, fw_[i] - f1w_[i]);
+    };
+    for (int a : loaded_) add(w_of_[static_cast<std::size_t>(a)]);
+    for (int i : f1_loaded_) add(i);
+    dslot_.resize(dlist_.size());
+    for (std::size_t k = 0; k < dlist_.size(); ++k)
+        dslot_[k] = dlist_[k].second != 0.0 ? cols_->slot(dlist_[k].first, step_) : -1;
+    wsec_.clear();
+    for (int a : watched_) {
+        const int i = w_of_[static_cast<std::size_t>(a)];
+        if (i >= 0) wsec_.push_back(i);  // a held DOF does not move
+    }
+    wa_.resize(wsec_.size());
+    for (std::size_t m = 0; m < wsec_.size(); ++m) {
+        const int i = wsec_[m];
+        double acc = a1_[i];
+        for (std::size_t k = 0; k < dlist_.size(); ++k)
+            if (dslot_[k] >= 0) acc += cols_->column(dslot_[k])[i] * (w_ * dlist_[k].second);
+        wa_[m] = acc;
+    }
+    nm_->update_at(wsec_, wa_, wc_);
+    for (std::size_t m = 0; m < wsec_.size(); ++m) {
+        const int i = wsec_[m];
+        const int a = act_[static_cast<std::size_t>(i)];
+        cur_.d[a] = wc_.d[i];
+        cur_.v[a] = wc_.v[i];
+        cur_.a[a] = wc_.a[i];
+    }
+    partial_ = true;
+}
+
+// The whole trial of the last influence iteration: a1 + w Σ z_j Δf_j over each column's ranges
+// (the column is zero outside them), d and v from it, scattered.
+void TrackSubsystem::complete_partial() {
+    wc_.a = a1_;
+    for (std::size_t k = 0; k < dlist_.size(); ++k) {
+        if (dslot_[k] < 0) continue;
+        const Eigen::VectorXd& z = cols_->column(dslot_[k]);
+        const double c = w_ * dlist_[k].second;
+        for (const InfluenceColumns::Range& r : cols_->ranges(dslot_[k]))
+            wc_.a.segment(r.first, r.last - r.first) += c * z.segment(r.first, r.last - r.first);
+    }
+    nm_->complete(std::span<const fem::IndexRange>(&all_, 1), wc_);
+    scatter(wc_, cur_);
+    partial_ = false;
+}
+
 void TrackSubsystem::end_step(bool, sim::RunStatus& status) {
+    if (partial_) complete_partial();
     cur_.t = wc_.t = nm_->next_time();
     if (nm_->needs_previous_nonlinear_force()) f_prev_ = f_;
     if (margin_ > 0.0 && !loaded_.empty()) {  // the loads' arc range, for the next section

@@ -39,7 +39,9 @@
 #include <vector>
 
 #include "fem/model.hpp"
+#include "fem/nonlinear.hpp"
 #include "fem/solver.hpp"
+#include "models/influence.hpp"
 #include "models/track_fe.hpp"
 #include "sim/fe_subsystem.hpp"
 
@@ -72,6 +74,18 @@ struct TrackStepping {
     // solves instead of n · (iterations). No load-free base (as lazy_base). [docs/vehicle-track.md
     // "Exchange interval"]
     bool given_substep_loads = false;
+    // lazy_base (substeps 1, trapezoidal rule): the iterations after a step's first cost no solve.
+    // The track is linear, so with the first iteration's full solve A a1 = r0 + w f1 the trial of
+    // loads f is a1 + w Σ_j z_j (f − f1)_j, z_j = A⁻¹ e_j the influence column of loaded DOF j
+    // (models/influence.hpp: computed once per DOF and section, cached, one solve each). An
+    // iteration updates only the watched DOFs (the coupling reads no others); the whole trial is
+    // assembled once, in end_step, over the columns' ranges. The same fixed point as a solve per
+    // iteration, to round-off. [docs/vehicle-track.md "Cost"]
+    bool influence_iterations = false;
+    int influence_capacity = 256;  // columns kept (least recently used evicted; grows if a step needs more)
+    // The step's K and C products in one pass (fem::Newmark::fuse_products): the same sums in
+    // another order (round-off), fewer memory passes. Trapezoidal rule only (ignored under HHT).
+    bool fused_products = true;
 };
 
 class TrackSubsystem final : public sim::FeSubsystem {
@@ -110,6 +124,7 @@ public:
     long solves() const { return solves_done_ + (nm_ ? nm_->solves() : 0); }
     long active_dofs() const { return nw_; }        // of the current section (the whole track: n)
     long sections_built() const { return sections_; }  // factorisations of a section (1 for the whole track)
+    long influence_columns() const { return cols_done_ + (cols_ ? cols_->computed() : 0); }  // solves for columns (in solves())
 
 private:
     const TrackFeModel& model_;
@@ -152,6 +167,25 @@ private:
     std::vector<Eigen::VectorXd> fsub_;          // the section's loads of substeps 0 … substeps − 2 (given_)
     std::vector<std::vector<int>> fsub_loaded_;  // their loaded section DOFs (to clear)
     int section_dof(int dof) const;              // the section's index of a free DOF (NumericalError outside)
+    // TrackStepping::influence_iterations: the columns of the section, the base solve of the step
+    // (a1_, the section loads f1w_ it was solved with, their DOFs), the iteration's load changes.
+    bool influence_ = false;
+    bool fused_ = true;
+    int influence_capacity_ = 256;
+    std::unique_ptr<fem::SlackBars> no_bars_;
+    std::unique_ptr<InfluenceColumns> cols_;
+    long cols_done_ = 0, step_ = 0;
+    bool base_ = false;     // wc_ (or a1_) is this step's solve with f1w_
+    bool partial_ = false;  // wc_/cur_ hold a1_ + columns at the watched DOFs only
+    Eigen::VectorXd a1_, f1w_;
+    std::vector<int> f1_loaded_;                 // section DOFs of f1w_ (to clear)
+    std::vector<int> dmark_;                     // section DOF -> index in dlist_ (−1: none)
+    std::vector<std::pair<int, double>> dlist_;  // (section DOF, f − f1) of the partial trial
+    std::vector<int> dslot_;                     // their column slots
+    std::vector<int> wsec_;                      // watched DOFs' section indices
+    std::vector<double> wa_;                     // their accelerations
+    void influence_iteration();                  // the partial trial of the loads fw_
+    void complete_partial();                     // the whole trial from a1_ and dlist_
     fem::FeState state_, cur_;
 };
 

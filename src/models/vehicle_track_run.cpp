@@ -412,6 +412,7 @@ VehicleTrackResult run_vehicle_track(const VehicleModel& vehicle, const geometry
     coupling.set_extrapolated_start(o.extrapolated_start);
     TrackStepping stepping{o.fe_step_s, false, 0.0, o.exchange_every};
     stepping.lazy_base = true;  // the coupling does not read the trial in a step's first iteration
+    stepping.influence_iterations = o.influence_iterations;
     // The substeps before the last held (set_substep_prediction(false)): extrapolated linearly they
     // were unstable already at a 0.2 ms exchange (docs/vehicle-track.md "Exchange interval").
     stepping.given_substep_loads = flexible && o.iterate_last_substep && o.exchange_every > 1 && o.extrapolate_loads;
@@ -456,6 +457,7 @@ VehicleTrackResult run_vehicle_track(const VehicleModel& vehicle, const geometry
     res.complete = status.running();
     res.stop_reason = status.stop_reason;
     res.track_solves = fe.solves();
+    res.track_influence_columns = fe.influence_columns();
     res.track_active_dofs = fe.active_dofs();
     res.track_sections = fe.sections_built();
     res.vehicle = side.stats();

@@ -73,6 +73,13 @@ struct VehicleTrackOptions {
     // track's by 1.3e-5 of Q (VehicleTrackCosim.ActiveSectionAgreesWithTheFullTrack).
     double active_margin_m = 15.0;
     double active_hysteresis_m = 10.0;
+    // The iterations after an exchange's first without a solve: the rail under the wheels from
+    // the first iteration's solve and the cached influence columns of the loaded DOFs
+    // (TrackStepping::influence_iterations; exchange_every 1). The same fixed point to round-off
+    // and fewer solves, but dearer on the track meshes here (2026-12-25: 1.06 new columns per
+    // exchange at 10 rail nodes per metre, each column 43 % of the DOFs wide, so the whole trial's
+    // assembly costs more than the solves it saves; docs/vehicle-track.md "Cost"): off.
+    bool influence_iterations = false;
     int max_iterations = 20;
     double tolerance_m = 1e-10;  // on the change of the rail DOFs under the wheels between iterations
     // The vehicle's CVODE; in Flexible mode its max_step is capped at fe_step_s (thesis §18.5.3:
@@ -149,6 +156,7 @@ struct VehicleTrackResult {
     std::vector<double> pad_force_N, ballast_force_N;  // Σ vertical, change from the gravity state
     sim::LoopStats loop;
     long track_solves = 0;
+    long track_influence_columns = 0;  // of track_solves: influence columns (VehicleTrackOptions::influence_iterations)
     long track_active_dofs = 0, track_sections = 0;  // the last active section's DOFs, sections built
     mbs::MbIntegratorStats vehicle;
     double start_lowering_m = 0.0;  // how far the vehicle was lowered onto the deflected track (mean of the wheelsets)

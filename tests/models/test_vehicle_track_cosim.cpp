@@ -354,3 +354,50 @@ TEST(VehicleTrackCosim, ActiveSectionAgreesWithTheFullTrack) {
     EXPECT_LT(dz, 5e-8);
     EXPECT_LT(dpads, 60.0);
 }
+
+// The iterations after an exchange's first without a solve (VehicleTrackOptions::
+// influence_iterations; TrackStepping::influence_iterations): the rail under the wheels from the
+// first iteration's solve and the cached influence columns A⁻¹ e_j of the loaded DOFs, against a
+// solve per iteration. The same fixed point: the runs differ by the round-off of the two routes,
+// amplified at most to the iteration's tolerance (1e-10 m of rail displacement, through the Hertz
+// stiffness ~1e9 N/m: ~0.1 N), and the influence route costs fewer solves.
+TEST(VehicleTrackCosim, InfluenceIterationsAgreeWithASolvePerIteration) {
+    VtCase s = make_setup(20.0, 4.0);
+    auto run = [&](bool influence) {
+        models::VehicleTrackOptions o;
+        o.duration_s = 0.1;
+        o.record_every = 5;
+        o.influence_iterations = influence;
+        models::VehicleTrackResult r = models::run_vehicle_track(*s.vehicle, *s.rails, *s.fe, o);
+        EXPECT_TRUE(r.complete) << r.stop_reason;
+        EXPECT_EQ(r.loop.unconverged_steps, 0);
+        std::printf("[ influence ] %s: %ld exchanges, %ld iterations, %ld solves (%ld columns), CPU %.2f s\n",
+                    influence ? "columns" : "solves ", r.loop.steps, r.loop.iterations, r.track_solves,
+                    r.track_influence_columns, r.cpu_s);
+        return r;
+    };
+    const models::VehicleTrackResult a = run(false), b = run(true);
+    ASSERT_EQ(a.t_s.size(), b.t_s.size());
+    EXPECT_EQ(a.track_influence_columns, 0);
+    EXPECT_GT(b.track_influence_columns, 0);
+    double dQ = 0, dY = 0, dw = 0, Qmax = 0, wmax = 0;
+    for (std::size_t k = 0; k < a.wheelsets.size(); ++k)
+        for (std::size_t i = 0; i < a.t_s.size(); ++i)
+            for (int side = 0; side < 2; ++side) {
+                const auto& x = side == 0 ? a.wheelsets[k].left : a.wheelsets[k].right;
+                const auto& y = side == 0 ? b.wheelsets[k].left : b.wheelsets[k].right;
+                dQ = std::max(dQ, std::abs(x.Q_N[i] - y.Q_N[i]));
+                dY = std::max(dY, std::abs(x.Y_N[i] - y.Y_N[i]));
+                dw = std::max(dw, std::abs(x.rail_deflection_m[i] - y.rail_deflection_m[i]));
+                Qmax = std::max(Qmax, std::abs(x.Q_N[i]));
+                wmax = std::max(wmax, std::abs(x.rail_deflection_m[i]));
+            }
+    const double dd = (a.track_d_end - b.track_d_end).cwiseAbs().maxCoeff();
+    std::printf("[ influence ] columns against solves: |dQ| <= %.4g N of %.5g N, |dY| <= %.4g N, rail deflection %.4g m of %.4g m, "
+                "final track state %.4g m\n", dQ, Qmax, dY, dw, wmax, dd);
+    EXPECT_LT(dQ, 1.0);
+    EXPECT_LT(dY, 1.0);
+    EXPECT_LT(dw, 1e-9);
+    EXPECT_LT(dd, 1e-9);
+    EXPECT_LT(b.track_solves, a.track_solves * 7 / 10);
+}
