@@ -14,6 +14,8 @@
 //                                   standalone and rigid-cosim / rigid standalone, the track's DOFs
 //                                   and FE step; and the flexible run with a 0.2 ms exchange of two
 //                                   FE steps, its last iterated (`_x02` counters)
+//   BM_VehicleTrackActiveMargin/M   the active section's error against the whole track (80 m track,
+//                                   margin M m): |ΔQ|/|Q|max, |ΔY|, Δw/w, active DOFs, µs per exchange
 //   BM_VehicleTrackStepCost/L/A     the cost of one exchange against the track's length (issue 18:
 //                                   "linear in track length, shown at three lengths"): the flexible
 //                                   run on an L m track (44 / 88 / 176 m), the active section off
@@ -24,6 +26,7 @@
 // The times include each run's start (the track's static solves and factorisation), except StepCost's.
 #include <benchmark/benchmark.h>
 
+#include <algorithm>
 #include <cmath>
 #include <ctime>
 #include <map>
@@ -206,6 +209,51 @@ void BM_VehicleTrackStepCost(benchmark::State& state) {
     }
 }
 
+// The active section's margin against its error (issue 18: "a moving track section that follows
+// the vehicle (state its error against the full track)"): the cost ratio's flexible run on an 80 m
+// track with the section `margin` m beyond the outer wheels (moved every 10 m, the default) against
+// the whole track; counters: the largest |ΔQ| and |ΔY| of any wheel at the 1 ms records over
+// |Q|max, the rail deflection's under the wheels over its largest, the active DOFs, CPU per
+// exchange (thread CPU of the run / exchanges).
+void BM_VehicleTrackActiveMargin(benchmark::State& state) {
+    Fixture& f = fixture();
+    const models::TrackFeModel& fe = track_of_length(80.0);
+    auto run = [&](double margin) {
+        models::VehicleTrackOptions o = track_options(models::VehicleTrackMode::Flexible);
+        o.active_margin_m = margin;
+        const double t0 = thread_cpu_s();
+        models::VehicleTrackResult r = models::run_vehicle_track(*f.vehicle, *f.rails, fe, o);
+        r.cpu_s = thread_cpu_s() - t0;
+        if (!r.complete) state.SkipWithError(r.stop_reason.c_str());
+        return r;
+    };
+    static const models::VehicleTrackResult full = run(0.0);
+    for (auto _ : state) {
+        const models::VehicleTrackResult part = run(static_cast<double>(state.range(0)));
+        double dQ = 0, dY = 0, dw = 0, Qmax = 0, wmax = 0;
+        for (std::size_t k = 0; k < full.wheelsets.size(); ++k)
+            for (std::size_t i = 0; i < std::min(full.t_s.size(), part.t_s.size()); ++i)
+                for (int side = 0; side < 2; ++side) {
+                    const auto& a = side == 0 ? full.wheelsets[k].left : full.wheelsets[k].right;
+                    const auto& b = side == 0 ? part.wheelsets[k].left : part.wheelsets[k].right;
+                    dQ = std::max(dQ, std::abs(a.Q_N[i] - b.Q_N[i]));
+                    dY = std::max(dY, std::abs(a.Y_N[i] - b.Y_N[i]));
+                    dw = std::max(dw, std::abs(a.rail_deflection_m[i] - b.rail_deflection_m[i]));
+                    Qmax = std::max(Qmax, std::abs(a.Q_N[i]));
+                    wmax = std::max(wmax, std::abs(a.rail_deflection_m[i]));
+                }
+        state.counters["margin_m"] = static_cast<double>(state.range(0));
+        state.counters["dQ_over_Qmax"] = dQ / Qmax;
+        state.counters["dY_N"] = dY;
+        state.counters["dw_over_wmax"] = dw / wmax;
+        state.counters["active_dofs"] = static_cast<double>(part.track_active_dofs);
+        state.counters["track_dofs"] = static_cast<double>(part.track_dofs);
+        state.counters["sections"] = static_cast<double>(part.track_sections);
+        state.counters["us_per_exchange"] = 1e6 * part.cpu_s / static_cast<double>(part.loop.steps);
+        state.counters["full_us_per_exchange"] = 1e6 * full.cpu_s / static_cast<double>(full.loop.steps);
+    }
+}
+
 void BM_VehicleTrackRigidCosim(benchmark::State& state) { run_mode(state, models::VehicleTrackMode::RigidCosim); }
 void BM_VehicleTrackFlexible(benchmark::State& state) { run_mode(state, models::VehicleTrackMode::Flexible); }
 
@@ -215,6 +263,7 @@ BENCHMARK(BM_VehicleTrackRigidStandalone)->Iterations(1)->Unit(benchmark::kMilli
 BENCHMARK(BM_VehicleTrackRigidCosim)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VehicleTrackFlexible)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VehicleTrackCostRatio)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VehicleTrackActiveMargin)->Arg(3)->Arg(5)->Arg(8)->Arg(15)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VehicleTrackStepCost)
     ->ArgsProduct({{44, 88, 176}, {0, 1}})
     ->Iterations(1)
