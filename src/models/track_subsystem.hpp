@@ -10,10 +10,10 @@
 // with new loads costs one solve with the factorised matrix and completes the whole trial state, so
 // update_trial has nothing to do and trial() is always the full trial state; an iteration whose
 // loads are exactly those of the trial (the converged last one) costs nothing.
-// [Why not the catenary's influence columns: they need one solve per loaded DOF, and a wheel
-// crosses a new rail element every few steps; a full solve per iteration on the track's banded
-// matrix is simpler and its cost is measured in the tests. Reusing models/influence.hpp with an
-// empty set of slack bars is the next step if the benchmark asks for it.]
+// [The catenary's influence columns are an option here (TrackStepping::influence_iterations), off:
+// measured dearer on the track (1.06 new columns per exchange at 10 rail nodes per metre, each
+// 43 % of the DOFs wide above the 2⁻¹⁰⁰ cut, so assembling the trial costs about two solves;
+// docs/vehicle-track.md "The track's step"). A full solve per iteration is the default.]
 //
 // Convergence: end_iteration returns the largest change of the trial displacement at the watched
 // DOFs since the previous iteration (the first iteration of a step: since the load-free a0 state).
