@@ -360,7 +360,8 @@ TEST(VehicleTrackCosim, ActiveSectionAgreesWithTheFullTrack) {
 // first iteration's solve and the cached influence columns A⁻¹ e_j of the loaded DOFs, against a
 // solve per iteration. The same fixed point: the runs differ by the round-off of the two routes,
 // amplified at most to the iteration's tolerance (1e-10 m of rail displacement, through the Hertz
-// stiffness ~1e9 N/m: ~0.1 N), and the influence route costs fewer solves.
+// stiffness ~1e9 N/m: ~0.1 N); the influence route solves once per exchange (and once per new
+// column). Its CPU is not asserted: dearer on this mesh (docs/vehicle-track.md "The track's step").
 TEST(VehicleTrackCosim, InfluenceIterationsAgreeWithASolvePerIteration) {
     VtCase s = make_setup(20.0, 4.0);
     auto run = [&](bool influence) {
@@ -395,9 +396,13 @@ TEST(VehicleTrackCosim, InfluenceIterationsAgreeWithASolvePerIteration) {
     const double dd = (a.track_d_end - b.track_d_end).cwiseAbs().maxCoeff();
     std::printf("[ influence ] columns against solves: |dQ| <= %.4g N of %.5g N, |dY| <= %.4g N, rail deflection %.4g m of %.4g m, "
                 "final track state %.4g m\n", dQ, Qmax, dY, dw, wmax, dd);
-    EXPECT_LT(dQ, 1.0);
-    EXPECT_LT(dY, 1.0);
-    EXPECT_LT(dw, 1e-9);
-    EXPECT_LT(dd, 1e-9);
-    EXPECT_LT(b.track_solves, a.track_solves * 7 / 10);
+    // Found (vehicle A, 20 m/s, 0.1 s): |dQ| 1.2e-4 N of 55.6 kN, |dY| 6.7e-5 N, deflection 6.4e-14 m,
+    // final state 2.1e-14 m; 2 573 iterations both ways; 2 573 solves against 1 000 full solves + 1 152
+    // columns (one full solve per exchange, every later iteration on the columns).
+    EXPECT_LT(dQ, 1e-3);
+    EXPECT_LT(dY, 1e-3);
+    EXPECT_LT(dw, 1e-12);
+    EXPECT_LT(dd, 1e-12);
+    EXPECT_NEAR(static_cast<double>(b.loop.iterations), static_cast<double>(a.loop.iterations), 0.01 * a.loop.iterations);
+    EXPECT_EQ(b.track_solves, b.loop.steps + b.track_influence_columns);  // one full solve per exchange
 }
