@@ -53,8 +53,11 @@ void BM_DirectAndModal(benchmark::State& state) {
         const models::RunResult modal = models::run_pantograph_catenary(prep.kase, *prep.track, prep.catenary);
         const std::clock_t c2 = std::clock();
         const double cpu_d = static_cast<double>(c1 - c0) / CLOCKS_PER_SEC;
-        // The modal run's CPU time less the mode computation's (its wall time: one thread, so about its CPU time).
-        const double cpu_m = static_cast<double>(c2 - c1) / CLOCKS_PER_SEC - modal.stats.modal.seconds;
+        // The modal run's CPU time less the mode computation's CPU (every thread's, ModalInfo::compute_cpu_s;
+        // 0 when the modes were read from the cache: then the cache read is in the modal figure).
+        const models::ModalInfo& mi = modal.stats.modal;
+        const double cpu_m_all = static_cast<double>(c2 - c1) / CLOCKS_PER_SEC;
+        const double cpu_m = cpu_m_all - mi.compute_cpu_s;
         // The modal run's wall time includes the mode computation: the stepping alone is without it.
         const double modal_wall = modal.stats.wall_s - modal.stats.modal.seconds;
         const double rtf_d = direct.stats.wall_s / direct.stats.simulated_s, rtf_m = modal_wall / modal.stats.simulated_s;
@@ -70,6 +73,11 @@ void BM_DirectAndModal(benchmark::State& state) {
         state.counters["cpu_modal_s"] = cpu_m;
         state.counters["cpu_ratio"] = cpu_d / cpu_m;
         state.counters["cpu_rtf_modal"] = cpu_m / modal.stats.simulated_s;
+        state.counters["cpu_rtf_direct"] = cpu_d / direct.stats.simulated_s;
+        state.counters["modes_cpu_s"] = mi.compute_cpu_s;
+        state.counters["obtain_cpu_s"] = mi.obtain_cpu_s;
+        state.counters["setup_cpu_s"] = mi.setup_cpu_s;
+        state.counters["peak_direct_MB"] = peak_direct;
         std::printf("\nEN 50318 300 km/h, %d DOFs, %.3f s simulated, %ld steps\n", direct.stats.dofs,
                     direct.stats.simulated_s, direct.stats.steps);
         std::printf("| solver | wall s | real-time factor | modes | highest Hz | modes s | peak MB |\n|---|---|---|---|---|---|---|\n");
@@ -80,7 +88,14 @@ void BM_DirectAndModal(benchmark::State& state) {
         std::printf("ratio of real-time factors direct / modal: %.2f\n", rtf_d / rtf_m);
         std::printf("CPU: direct %.2f s (%.3f s per simulated s), modal %.2f s (%.3f; modes %s), ratio %.2f\n", cpu_d,
                     cpu_d / direct.stats.simulated_s, cpu_m, cpu_m / modal.stats.simulated_s,
-                    modal.stats.modal.from_cache ? "from the cache" : "computed, their time taken off", cpu_d / cpu_m);
+                    mi.from_cache ? "from the cache" : "computed, their time taken off", cpu_d / cpu_m);
+        // With the modes computed, the whole modal run's CPU (the computation included) against the direct run's.
+        double load[3] = {0, 0, 0};
+        getloadavg(load, 3);
+        std::printf("modal run whole: %.2f s CPU (modes %s: %.2f s CPU, %.2f s wall; stepper set-up %.2f s CPU), "
+                    "ratio to direct %.2f; peak %.0f MB after the direct run, %.0f MB after both; load average %.1f %.1f %.1f\n",
+                    cpu_m_all, mi.from_cache ? "read" : "computed", mi.obtain_cpu_s, mi.obtain_wall_s, mi.setup_cpu_s,
+                    cpu_d / cpu_m_all, peak_direct, peak_mb(), load[0], load[1], load[2]);
     }
 }
 

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <limits>
 #include <optional>
+#include <sys/resource.h>
 
 #include "core/clock.hpp"
 #include "core/error.hpp"
@@ -32,6 +33,13 @@
 namespace railcosim::app {
 
 namespace {
+
+// The process's peak resident memory so far (getrusage ru_maxrss, kB on Linux), MB.
+double peak_rss_MB() {
+    rusage ru{};
+    getrusage(RUSAGE_SELF, &ru);
+    return static_cast<double>(ru.ru_maxrss) / 1024.0;
+}
 
 // The loader checked positions against the longest span the layout rules allow; here they are
 // checked against the spans as laid.
@@ -88,6 +96,76 @@ std::vector<double> filtered_force(const Case& c, const models::RunResult& r, st
     return post::lowpass_zero_phase(r.pantographs[p].force_N, 1.0 / (t[1] - t[0]), c.analysis.filter_cutoff,
                                     c.analysis.filter_order);
 }
+
+namespace {
+
+// summary.json "modal" from the run's statistics (docs/results-format.md).
+io::ModalSummary modal_summary_of(const models::RunStats& st) {
+    const models::ModalInfo& mi = st.modal;
+    const models::ModalCutoffTerms& rule = st.modal_rule;
+    io::ModalSummary m;
+    m.modes = mi.modes;
+    m.highest_hz = mi.highest_hz;
+    m.cutoff_hz = mi.cutoff_hz;
+    m.cutoff_source = st.modal_cutoff_from_case ? "case" : "rule";
+    m.basis_cutoff_hz = mi.basis_cutoff_hz;
+    m.rule_cutoff_hz = rule.cutoff_hz;
+    m.rule_filter_term_hz = rule.filter_term_hz;
+    m.rule_doppler_hz = rule.doppler_hz;
+    m.rule_floor_hz = rule.floor_hz;
+    m.rule_dropper_applied = rule.dropper.defined;
+    m.rule_dropper_f_min_hz = rule.dropper.f_min_hz;
+    m.rule_dropper_f_max_hz = rule.dropper.f_max_hz;
+    m.rule_dropper_k_min_N_per_m = rule.dropper.k_min_N_per_m;
+    m.rule_dropper_k_max_N_per_m = rule.dropper.k_max_N_per_m;
+    m.rule_droppers = static_cast<long>(rule.dropper.droppers);
+    m.source = mi.from_cache ? "cache" : "computed";
+    m.cache_file = mi.cache_path;
+    m.cache_key = fmt::format("{:016x}", mi.cache_key);
+    m.cache_rejected = mi.cache_rejected;
+    m.compute_wall_s = mi.seconds;
+    m.compute_cpu_s = mi.compute_cpu_s;
+    m.obtain_wall_s = mi.obtain_wall_s;
+    m.obtain_cpu_s = mi.obtain_cpu_s;
+    m.setup_wall_s = mi.setup_wall_s;
+    m.setup_cpu_s = mi.setup_cpu_s;
+    m.windows = mi.windows;
+    m.fallback_windows = mi.fallback_windows;
+    m.threads = mi.threads;
+    m.operations = mi.operations;
+    m.basis_MB = mi.basis_bytes / 1e6;
+    m.residual_columns = st.influence_columns;
+    m.residual_solves = st.solves;
+    return m;
+}
+
+// `run -v`: the modal solver as it ran (the same numbers as summary.json "modal").
+std::string modal_run_lines(const io::ModalSummary& m) {
+    std::string out = fmt::format(
+        "modal: {} modes below {:.1f} Hz (the {}; highest {:.3f} Hz{}), {:.0f} MB for the basis\n", m.modes, m.cutoff_hz,
+        m.cutoff_source == "case" ? "case's simulation.modal_cutoff" : "default rule", m.highest_hz,
+        m.basis_cutoff_hz > m.cutoff_hz ? fmt::format("; from a basis up to {:.1f} Hz", m.basis_cutoff_hz) : std::string(),
+        m.basis_MB);
+    out += fmt::format("modal: rule max(filter term {:.1f} Hz (Doppler {:.1f}, floor {:.1f}), {}) -> {:.0f} Hz\n",
+                       m.rule_filter_term_hz, m.rule_doppler_hz, m.rule_floor_hz,
+                       m.rule_dropper_applied ? fmt::format("f_d,max {:.1f} Hz", m.rule_dropper_f_max_hz)
+                                              : std::string("f_d,max not applied"),
+                       m.rule_cutoff_hz);
+    if (m.source == "cache")
+        out += fmt::format("modal: modes read from the cache {} (key {}): {:.2f} s CPU, {:.2f} s wall\n", m.cache_file,
+                           m.cache_key, m.obtain_cpu_s, m.obtain_wall_s);
+    else
+        out += fmt::format("modal: modes computed ({} windows, {} by Spectra, {} thread(s), {} operations): {:.2f} s CPU, "
+                           "{:.2f} s wall{}{}\n",
+                           m.windows, m.fallback_windows, m.threads, m.operations, m.compute_cpu_s, m.compute_wall_s,
+                           m.cache_file.empty() ? std::string("; no cache") : "; stored in " + m.cache_file,
+                           m.cache_rejected.empty() ? std::string() : " (the file there was not used: " + m.cache_rejected + ")");
+    out += fmt::format("modal: stepper set-up {:.2f} s CPU, {:.2f} s wall; {} residual columns, {} solves with K\n",
+                       m.setup_cpu_s, m.setup_wall_s, m.residual_columns, m.residual_solves);
+    return out;
+}
+
+}  // namespace
 
 io::Summary assess(const Prepared& prep, const models::RunResult& r, const std::vector<std::vector<double>>& filtered) {
     const Case& c = prep.kase;
@@ -188,6 +266,7 @@ io::Summary assess(const Prepared& prep, const models::RunResult& r, const std::
         const sim::RealtimeStats& rt = st.realtime_stats;
         s.realtime = io::RealtimeSummary{rt.steps, rt.late_steps, rt.max_lateness_s, rt.real_time_factor()};
     }
+    if (c.simulation.solver == CatenarySolverKind::Modal && st.modal.modes > 0) s.modal = modal_summary_of(st);
     return s;
 }
 
@@ -534,6 +613,8 @@ io::Summary run_case(const std::string& case_path, const std::string& out_dir, c
     std::vector<std::vector<double>> filtered;
     for (std::size_t p = 0; p < r.pantographs.size(); ++p) filtered.push_back(filtered_force(prep.kase, r, p));
     io::Summary s = assess(prep, r, filtered);
+    s.performance.peak_rss_MB = peak_rss_MB();
+    if (options.verbose && s.modal) std::fputs(modal_run_lines(*s.modal).c_str(), stderr);
     s.warnings = std::move(warnings);
     s.overrides = options.overrides;
     warn_about_window_edges(prep, r, s);

@@ -79,11 +79,48 @@ nlohmann::json to_json(const Summary& s) {
                         {"initialisation_s", f.initialisation_s},
                         {"unconverged_steps", f.unconverged_steps},
                         {"max_iterations_used", f.max_iterations_used}};
+    if (f.peak_rss_MB > 0.0) j["performance"]["peak_rss_MB"] = f.peak_rss_MB;
     if (s.realtime)
         j["realtime"] = {{"steps", s.realtime->steps},
                          {"late_steps", s.realtime->late_steps},
                          {"max_lateness_s", s.realtime->max_lateness_s},
                          {"real_time_factor", s.realtime->real_time_factor}};
+    if (s.modal) {
+        const ModalSummary& m = *s.modal;
+        json rule = {{"cutoff_hz", m.rule_cutoff_hz},
+                     {"filter_term_hz", m.rule_filter_term_hz},
+                     {"doppler_hz", m.rule_doppler_hz},
+                     {"floor_hz", m.rule_floor_hz},
+                     {"dropper_term_applied", m.rule_dropper_applied},
+                     {"dropper_f_max_hz", m.rule_dropper_f_max_hz},
+                     {"dropper_f_min_hz", m.rule_dropper_f_min_hz},
+                     {"dropper_k_max_N_per_m", m.rule_dropper_k_max_N_per_m},
+                     {"dropper_k_min_N_per_m", m.rule_dropper_k_min_N_per_m},
+                     {"droppers", m.rule_droppers}};
+        j["modal"] = {{"modes", m.modes},
+                      {"highest_hz", m.highest_hz},
+                      {"cutoff_hz", m.cutoff_hz},
+                      {"cutoff_source", m.cutoff_source},
+                      {"basis_cutoff_hz", m.basis_cutoff_hz},
+                      {"rule", rule},
+                      {"source", m.source},
+                      {"cache_file", m.cache_file},
+                      {"cache_key", m.cache_key},
+                      {"cache_rejected", m.cache_rejected},
+                      {"compute_wall_s", m.compute_wall_s},
+                      {"compute_cpu_s", m.compute_cpu_s},
+                      {"obtain_wall_s", m.obtain_wall_s},
+                      {"obtain_cpu_s", m.obtain_cpu_s},
+                      {"setup_wall_s", m.setup_wall_s},
+                      {"setup_cpu_s", m.setup_cpu_s},
+                      {"windows", m.windows},
+                      {"fallback_windows", m.fallback_windows},
+                      {"threads", m.threads},
+                      {"operations", m.operations},
+                      {"basis_MB", m.basis_MB},
+                      {"residual_columns", m.residual_columns},
+                      {"residual_solves", m.residual_solves}};
+    }
     return j;
 }
 

@@ -41,6 +41,7 @@ struct PerformanceSummary {
     double time_step_s = 0.0;
     long unconverged_steps = 0;
     int max_iterations_used = 0;
+    double peak_rss_MB = 0.0;  // the process's peak resident memory at the run's end (getrusage); 0 = not measured
 };
 
 // "realtime": only for a run paced to the wall clock (`railcosim run --realtime`): its steps, those
@@ -50,6 +51,32 @@ struct RealtimeSummary {
     long steps = 0, late_steps = 0;
     double max_lateness_s = 0.0;
     double real_time_factor = 0.0;
+};
+
+// "modal": only for a run with simulation.solver: modal, the solver as it ran (docs/results-format.md).
+struct ModalSummary {
+    int modes = 0;
+    double highest_hz = 0.0;          // the highest retained mode's frequency
+    double cutoff_hz = 0.0;
+    std::string cutoff_source;        // "case" (simulation.modal_cutoff) or "rule" (the default rule)
+    double basis_cutoff_hz = 0.0;     // the modes obtained up to it (above cutoff_hz: a shared basis, truncated)
+    // The default rule's terms (docs/modal-solver.md, "Default cut-off"), whichever set the cut-off.
+    double rule_cutoff_hz = 0.0, rule_filter_term_hz = 0.0, rule_doppler_hz = 0.0, rule_floor_hz = 0.0;
+    bool rule_dropper_applied = false;
+    double rule_dropper_f_min_hz = 0.0, rule_dropper_f_max_hz = 0.0;
+    double rule_dropper_k_min_N_per_m = 0.0, rule_dropper_k_max_N_per_m = 0.0;
+    long rule_droppers = 0;
+    std::string source;               // "cache" or "computed"
+    std::string cache_file;           // "" without a cache directory
+    std::string cache_key;            // 16 hex digits (the hash of K, M and the mode options)
+    std::string cache_rejected;       // why an existing cache file was not used ("" if none)
+    double compute_wall_s = 0.0, compute_cpu_s = 0.0;  // computing the modes (0 when read from the cache)
+    double obtain_wall_s = 0.0, obtain_cpu_s = 0.0;    // the cache read, or the computation and storing
+    double setup_wall_s = 0.0, setup_cpu_s = 0.0;      // the stepper's set-up
+    int windows = 0, fallback_windows = 0, threads = 0;
+    long operations = 0;
+    double basis_MB = 0.0;            // Φ and ω held for the run
+    long residual_columns = 0, residual_solves = 0;  // load columns, and their solves with K
 };
 
 // A warning of the run: printed on standard error when it arises (also with -q) and kept in
@@ -69,6 +96,7 @@ struct Summary {
     std::vector<PantographSummary> pantographs;
     PerformanceSummary performance;
     std::optional<RealtimeSummary> realtime;  // "realtime": only with --realtime
+    std::optional<ModalSummary> modal;        // "modal": only with simulation.solver: modal
     double init_max_deviation_m = 0.0;
     std::vector<ContactEvent> events;  // "events": omitted when there are none
     std::vector<Warning> warnings;     // "warnings": always present, [] when none

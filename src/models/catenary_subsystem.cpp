@@ -1,7 +1,9 @@
 #include "models/catenary_subsystem.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <fmt/format.h>
 
 #include "core/error.hpp"
@@ -310,7 +312,21 @@ void CatenarySubsystem::start_modal(const Eigen::VectorXd& d0, const CatenarySte
                          "modal: the modal solver integrates with Newmark's trapezoidal rule only (no hht, no verify_low_rank)");
     fem::ModalOptions o;
     o.cutoff_hz = std::max(stepping.modal_cutoff_hz, stepping.modal_basis_cutoff_hz);
+    modal_info_.basis_cutoff_hz = o.cutoff_hz;
+    modal_info_.cache_key = fem::mode_cache_key(sys_, o);
+    // CPU of the process (std::clock: every thread's; nothing else runs during the set-up).
+    const auto cpu_now = [] { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; };
+    const auto wall_now = [] { return std::chrono::steady_clock::now(); };
+    const auto wall_since = [&](auto t0) { return std::chrono::duration<double>(wall_now() - t0).count(); };
+    const double cpu0 = cpu_now();
+    const auto wall0 = wall_now();
     fem::CachedModes cm = fem::cached_modes(sys_, o, stepping.mode_cache_dir);
+    modal_info_.obtain_cpu_s = cpu_now() - cpu0;
+    modal_info_.obtain_wall_s = wall_since(wall0);
+    modal_info_.windows = cm.basis.windows;
+    modal_info_.fallback_windows = cm.basis.fallback_windows;
+    modal_info_.threads = cm.from_cache ? 0 : cm.basis.threads;
+    modal_info_.operations = cm.basis.operations;
     if (o.cutoff_hz > stepping.modal_cutoff_hz) {  // a shared basis: keep the modes below the cut-off
         const double w_cut = 2.0 * 3.14159265358979323846 * stepping.modal_cutoff_hz;
         Eigen::Index m = 0;
@@ -329,11 +345,17 @@ void CatenarySubsystem::start_modal(const Eigen::VectorXd& d0, const CatenarySte
     modal_info_.highest_hz = cm.basis.highest_hz();
     modal_info_.cutoff_hz = o.cutoff_hz;
     modal_info_.seconds = cm.from_cache ? 0.0 : cm.basis.seconds;
+    // The computation's CPU: all of obtaining the modes but the storing, which is small against it.
+    modal_info_.compute_cpu_s = cm.from_cache ? 0.0 : modal_info_.obtain_cpu_s;
     modal_info_.from_cache = cm.from_cache;
     modal_info_.cache_path = cm.path;
     modal_info_.cache_rejected = cm.rejected;
     modal_info_.basis_bytes = static_cast<double>(cm.basis.bytes());
+    const double cpu1 = cpu_now();
+    const auto wall1 = wall_now();
     modal_ = std::make_unique<fem::ModalStepper>(model_, sys_, slack_, std::move(cm.basis), stepping.dt_s, d0, columns);
+    modal_info_.setup_cpu_s = cpu_now() - cpu1;
+    modal_info_.setup_wall_s = wall_since(wall1);
     n_ = sys_.n;
     mark_.assign(static_cast<std::size_t>(n_), -1);
     elong_.assign(slack_.size(), 0.0);

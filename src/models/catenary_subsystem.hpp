@@ -15,6 +15,7 @@
 #pragma once
 
 #include <Eigen/Dense>
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -43,14 +44,23 @@ struct CatenaryStepping {
     std::string mode_cache_dir;
 };
 
-// What the modal solver's set-up did (for `railcosim check` and the benchmark).
+// What the modal solver's set-up did (summary.json "modal", `run -v`, the benchmark).
 struct ModalInfo {
     int modes = 0;
     double highest_hz = 0.0, cutoff_hz = 0.0;
-    double seconds = 0.0;        // computing the modes (0 when read from the cache)
+    double basis_cutoff_hz = 0.0;  // the modes obtained up to it (above cutoff_hz: a shared basis, truncated)
+    double seconds = 0.0;        // computing the modes, wall (fem::ModalBasis::seconds; 0 when read from the cache)
+    double compute_cpu_s = 0.0;  // computing the modes, the process's CPU, every thread (0 when read from the cache)
+    // Obtaining the modes: the cache file read and checked, or the modes computed and stored (wall, CPU).
+    double obtain_wall_s = 0.0, obtain_cpu_s = 0.0;
+    // The stepper's set-up after that (the factorisation of K, Φᵀ f_s, the dropper rows G: n·m work).
+    double setup_wall_s = 0.0, setup_cpu_s = 0.0;
     bool from_cache = false;
     std::string cache_path, cache_rejected;
+    std::uint64_t cache_key = 0;  // fem::mode_cache_key: the hash of K, M and the mode options
     double basis_bytes = 0.0;    // Φ and ω
+    int windows = 0, fallback_windows = 0, threads = 0;  // of the computation (0 when read from the cache)
+    long operations = 0;
 };
 
 class CatenarySubsystem final : public sim::FeSubsystem {

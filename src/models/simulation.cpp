@@ -167,7 +167,9 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     stepping.verify_low_rank = c.simulation.verify_low_rank;
     if (c.simulation.solver == CatenarySolverKind::Modal) {
         stepping.modal = true;
-        stepping.modal_cutoff_hz = c.simulation.modal_cutoff > 0.0 ? c.simulation.modal_cutoff : default_modal_cutoff_hz(c, cat);
+        res.stats.modal_rule = default_modal_cutoff_terms(c, cat);
+        res.stats.modal_cutoff_from_case = c.simulation.modal_cutoff > 0.0;
+        stepping.modal_cutoff_hz = res.stats.modal_cutoff_from_case ? c.simulation.modal_cutoff : res.stats.modal_rule.cutoff_hz;
         stepping.modal_basis_cutoff_hz = controls.modal_basis_cutoff_hz;
         stepping.mode_cache_dir = fem::default_mode_cache_dir();
         // The recorders read the supports every step (their uplift n·u: the translations along

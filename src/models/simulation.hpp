@@ -46,6 +46,29 @@ using railcosim::ContactEvent;
 using railcosim::PantographRecord;
 using railcosim::SupportRecord;
 
+// The droppers' local frequency between their clamps (docs/modal-solver.md, "Why the benchmark
+// catenary converges slowly"): a dropper of axial stiffness k (its bar's EA/L in the built model)
+// between the lumped clamp masses m_cw (contact wire) and m_mw (messenger) is an oscillator of
+// f_d = (1/2π) √(k (1/m_cw + 1/m_mw)). Over the catenary's droppers (CatenaryModel::dropper_bars).
+// defined = false (frequencies 0) when the catenary has no droppers or a claw_mass is 0: then no
+// clamp is a lumped mass and the dropper's stretching is carried by the wires' own mass, which
+// this oscillator does not describe.
+struct DropperClampFrequencies {
+    std::size_t droppers = 0;
+    double k_min_N_per_m = 0.0, k_max_N_per_m = 0.0;
+    double f_min_hz = 0.0, f_max_hz = 0.0;
+    bool defined = false;
+};
+// The default cut-off's terms (default_modal_cutoff_terms, below).
+inline constexpr double kModalCutoffMargin = 2.0;
+struct ModalCutoffTerms {
+    double filter_term_hz = 0.0;   // f_filter · max(margin / (1 − V/c), 5.5), unrounded
+    double doppler_hz = 0.0;       // f_filter · margin / (1 − V/c), unrounded
+    double floor_hz = 0.0;         // 5.5 · f_filter
+    DropperClampFrequencies dropper;  // f_d,max: dropper.f_max_hz (0 when not defined)
+    double cutoff_hz = 0.0;        // the rule's result, whole Hz
+};
+
 struct RunStats {
     long steps = 0;
     long solves = 0;                 // solves with the factorised effective matrix (incl. columns)
@@ -61,6 +84,8 @@ struct RunStats {
     // steps, a_full the acceleration of a full re-solve with the step's nonlinear forces.
     double low_rank_error = 0.0;
     ModalInfo modal;                 // with simulation.solver: modal (modes, cut-off, time, cache)
+    bool modal_cutoff_from_case = false;  // simulation.modal_cutoff given; else the default rule set it
+    ModalCutoffTerms modal_rule;          // the default rule's terms (computed whether or not it set the cut-off)
     // Paced to the wall clock (RunControls::realtime, `railcosim run --realtime`): its step counts.
     bool realtime = false;
     sim::RealtimeStats realtime_stats;
@@ -89,19 +114,6 @@ struct RunResult {
 // assessment, which uses every step (RunResult::output_every).
 void keep_output_samples(PantographRecord& rec, long every);
 
-// The droppers' local frequency between their clamps (docs/modal-solver.md, "Why the benchmark
-// catenary converges slowly"): a dropper of axial stiffness k (its bar's EA/L in the built model)
-// between the lumped clamp masses m_cw (contact wire) and m_mw (messenger) is an oscillator of
-// f_d = (1/2π) √(k (1/m_cw + 1/m_mw)). Over the catenary's droppers (CatenaryModel::dropper_bars).
-// defined = false (frequencies 0) when the catenary has no droppers or a claw_mass is 0: then no
-// clamp is a lumped mass and the dropper's stretching is carried by the wires' own mass, which
-// this oscillator does not describe.
-struct DropperClampFrequencies {
-    std::size_t droppers = 0;
-    double k_min_N_per_m = 0.0, k_max_N_per_m = 0.0;
-    double f_min_hz = 0.0, f_max_hz = 0.0;
-    bool defined = false;
-};
 DropperClampFrequencies dropper_clamp_frequencies(const Case& c, const CatenaryModel& cat);
 
 // The modal solver's cut-off when the case gives none (simulation.modal_cutoff = 0), Hz
@@ -114,14 +126,6 @@ DropperClampFrequencies dropper_clamp_frequencies(const Case& c, const CatenaryM
 // The dropper term (2026-12-25): the benchmark catenary misses 1 % below its droppers' clamp
 // frequencies (116 Hz: 5.6 %; 276 Hz: 0.37 %). Whole hertz: the modes (and their cache key) do not
 // change with the last bits of V or c.
-inline constexpr double kModalCutoffMargin = 2.0;
-struct ModalCutoffTerms {
-    double filter_term_hz = 0.0;   // f_filter · max(margin / (1 − V/c), 5.5), unrounded
-    double doppler_hz = 0.0;       // f_filter · margin / (1 − V/c), unrounded
-    double floor_hz = 0.0;         // 5.5 · f_filter
-    DropperClampFrequencies dropper;  // f_d,max: dropper.f_max_hz (0 when not defined)
-    double cutoff_hz = 0.0;        // the rule's result, whole Hz
-};
 ModalCutoffTerms default_modal_cutoff_terms(const Case& c, const CatenaryModel& cat);
 double default_modal_cutoff_hz(const Case& c, const CatenaryModel& cat);
 void keep_output_samples(std::vector<double>& series, long every);
