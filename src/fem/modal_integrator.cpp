@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
 #include <fmt/format.h>
 
 #include "core/error.hpp"
@@ -73,12 +75,36 @@ Eigen::Vector3d dot3(const double* a, const double* x, int m) {
 
 }  // namespace
 
+double ModalStepProfile::now() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string ModalStepProfile::table(int modes) const {
+    static const char* const names[Count] = {
+        "predictor and base [d, v, a] (O(m))", "dampers' terms and Woodbury (O(m r))", "watched rows (contact window)",
+        "support rows (uplift, d only)", "dropper rows (G q and column sums)", "slack solve", "new load columns",
+        "Newmark update (O(m))", "recording", "whole step"};
+    const double per = steps > 0 ? 1e6 / static_cast<double>(steps) : 0.0;
+    std::string out = fmt::format("modal step profile: {} steps, {} modes, thread CPU µs per step\n", steps, modes);
+    double items = 0.0;
+    for (int i = 0; i < Step; ++i) items += seconds[i];
+    for (int i = 0; i <= Step; ++i)
+        out += fmt::format("  {:<40} {:9.1f} µs  {:5.1f} %\n", names[i], seconds[i] * per,
+                           seconds[Step] > 0.0 ? 100.0 * seconds[i] / seconds[Step] : 0.0);
+    out += fmt::format("  {:<40} {:9.1f} µs  {:5.1f} %\n", "rest (contact, pantograph, loop)", (seconds[Step] - items) * per,
+                       seconds[Step] > 0.0 ? 100.0 * (seconds[Step] - items) / seconds[Step] : 0.0);
+    return out;
+}
+
 // The set-up: everything of size n is done here, once (docs/modal-solver.md, "cost").
 ModalStepper::ModalStepper(const FeModel& model, const FeSystem& sys, const SlackBars& bars, ModalBasis basis,
                            double dt, const Eigen::VectorXd& d0, int column_capacity)
     : sys_(sys), bars_(bars), n_(sys.n), m_(basis.count()), dt_(dt), capacity_(std::max(8, column_capacity)) {
     RAILCOSIM_CHECK(dt > 0.0, "time step must be positive");
     RAILCOSIM_CHECK(basis.phit.cols() == n_, "modal basis: its size does not match the model");
+    if (const char* e = std::getenv("RAILCOSIM_MODAL_PROFILE"); e && *e == '1') profile_.on = true;
     // Φᵀ is taken over, not copied (the basis is n·m doubles): everything below reads it.
     phit_ = std::move(basis.phit);
     omega2_ = basis.omega_rad_s.array().square();
@@ -158,12 +184,17 @@ void ModalStepper::solve_modal(const Eigen::VectorXd& rhs, Eigen::VectorXd& x) c
 
 void ModalStepper::predict(double t) {
     const double dt = dt_;
+    if (profile_.on) ++profile_.steps;
+    ModalStepProfile::Scope timer(profile_, ModalStepProfile::Predictor);
     dp_ = q_ + dt * qd_ + (0.5 * dt * dt * (1.0 - 2.0 * beta_)) * qdd_;   // Eq. 11.5, per mode
     vp_ = qd_ + (dt * (1.0 - gamma_)) * qdd_;                             // Eq. 11.6
     // rhs = −Φᵀ f_s − C_q ṽ − Ω² d̃ (the loads Φᵀ f enter through the columns)
     rhs_ = -p_s_ - c_modal_.cwiseProduct(vp_) - omega2_.cwiseProduct(dp_);
-    if (psi_.cols() > 0) rhs_.noalias() -= psi_ * (c_ss_ * (psi_.transpose() * vp_));
-    solve_modal(rhs_, a0_);
+    {
+        ModalStepProfile::Scope dampers(profile_, ModalStepProfile::Dampers);
+        if (psi_.cols() > 0) rhs_.noalias() -= psi_ * (c_ss_ * (psi_.transpose() * vp_));
+        solve_modal(rhs_, a0_);
+    }
     end0_.col(0) = dp_ + (beta_ * dt * dt) * a0_;
     end0_.col(1) = vp_ + (gamma_ * dt) * a0_;
     end0_.col(2) = a0_;
@@ -192,6 +223,7 @@ int ModalStepper::column(int key, long) {
             cols_.emplace_back();
         }
     }
+    ModalStepProfile::Scope timer(profile_, ModalStepProfile::Columns);
     Column& c = cols_[static_cast<std::size_t>(s)];
     if (c.key >= 0) slot_of_key_[static_cast<std::size_t>(c.key)] = -1;
     c.key = key;
@@ -290,6 +322,15 @@ void ModalStepper::set_loads(std::span<const std::pair<int, double>> loads, long
 
 int ModalStepper::set_loads_with_slack(std::span<const std::pair<int, double>> interface, long step, int max_passes) {
     const int n = n_;
+    // The slack solve's time without the new columns it asks for (timed apart, as Columns).
+    const double t0 = profile_.on ? ModalStepProfile::now() : 0.0, cols0 = profile_.seconds[ModalStepProfile::Columns];
+    struct SlackTimer {
+        ModalStepProfile& p;
+        double t0, cols0;
+        ~SlackTimer() {
+            if (p.on) p.seconds[ModalStepProfile::Slack] += ModalStepProfile::now() - t0 - (p.seconds[ModalStepProfile::Columns] - cols0);
+        }
+    } slack_timer{profile_, t0, cols0};
     // The interface loads alone: the bars' elongations under them.
     set_loads(interface, step);
     const Eigen::Index nb = static_cast<Eigen::Index>(bars_.size());
@@ -332,6 +373,7 @@ int ModalStepper::set_loads_with_slack(std::span<const std::pair<int, double>> i
 }
 
 bool ModalStepper::complete() {
+    ModalStepProfile::Scope timer(profile_, ModalStepProfile::Update);
     qdd1_ = a0_;
     for (const Active& ac : active_)
         if (ac.coef != 0.0) qdd1_.noalias() += ac.coef * cols_[static_cast<std::size_t>(ac.slot)].z;

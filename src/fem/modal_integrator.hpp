@@ -36,6 +36,7 @@
 #include <Eigen/Dense>
 #include <memory>
 #include <span>
+#include <string>
 #include <unordered_map>
 #include <vector>
 
@@ -45,6 +46,43 @@
 #include "fem/solver.hpp"
 
 namespace railcosim::fem {
+
+// Where a modal run's step time goes (docs/modal-solver.md, "Profile of the step at the default"):
+// with RAILCOSIM_MODAL_PROFILE=1 in the environment, the thread CPU time of each item summed over
+// the run (clock_gettime(CLOCK_THREAD_CPUTIME_ID) around each item, about 0.2 µs a reading; a dozen
+// readings per step), printed by the run at its end. Off (the default): one branch per item.
+struct ModalStepProfile {
+    enum Item {
+        Predictor,    // q̃, q̃̇, the modal rhs and the step's base [d, v, a]: O(m)
+        Dampers,      // the discrete dampers' terms Ψ C_SS Ψᵀ ṽ and the Woodbury correction: O(m r)
+        WatchedRows,  // the watched (contact-window) DOFs' trial d, v, a: base rows (once a step) and column sums
+        SupportRows,  // the kept DOFs' (supports') displacement: base rows and column sums
+        DropperRows,  // the droppers' elongations: G q (once a step, b × m) and the column sums
+        Slack,        // the slack solve (set_loads_with_slack without its new columns)
+        Columns,      // new load columns: a K solve (n), Φᵀ b, A_q⁻¹, the bars' row per column (b × m)
+        Update,       // the end of step: q̈ = q̈0 + Σ c_j z_j, then q, q̇: O(m)
+        Recording,    // the recorders (uplift, pantograph channels, catenary frames)
+        Step,         // the whole step, from one step's start to the next (everything, these included)
+        Count
+    };
+    bool on = false;
+    double seconds[Count] = {};
+    long steps = 0;
+    static double now();  // thread CPU time, s
+    // Adds the time since its construction to `item` (nothing when the profile is off).
+    class Scope {
+    public:
+        Scope(ModalStepProfile& p, Item item) : p_(p.on ? &p : nullptr), item_(item), t0_(p_ ? now() : 0.0) {}
+        ~Scope() { if (p_) p_->seconds[item_] += now() - t0_; }
+        Scope(const Scope&) = delete;
+        Scope& operator=(const Scope&) = delete;
+    private:
+        ModalStepProfile* p_;
+        Item item_;
+        double t0_;
+    };
+    std::string table(int modes) const;  // µs per step per item, and the share of the step
+};
 
 class ModalStepper {
 public:
@@ -83,6 +121,7 @@ public:
     // The full trial state (n·m): d, v, a of every DOF (frames, the last state).
     void full_state(FeState& s) const;
     const Eigen::VectorXd& q() const { return q_; }
+    ModalStepProfile& profile() { return profile_; }
 
 private:
     struct Column {
@@ -131,6 +170,7 @@ private:
     std::vector<Active> active_;
     int capacity_;
     long solves_ = 0, columns_ = 0;
+    ModalStepProfile profile_;
 };
 
 }  // namespace railcosim::fem

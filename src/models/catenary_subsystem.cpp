@@ -5,6 +5,7 @@
 #include <cmath>
 #include <ctime>
 #include <fmt/format.h>
+#include <optional>
 
 #include "core/error.hpp"
 #include "fem/modal_cache.hpp"
@@ -59,6 +60,12 @@ void CatenarySubsystem::start(const Eigen::VectorXd& d0, const CatenaryStepping&
 void CatenarySubsystem::begin_step(long step) {
     if (modal_) {
         step_ = step;
+        fem::ModalStepProfile& prof = modal_->profile();
+        if (prof.on) {  // the whole step: from this step's start to the next's
+            const double now = fem::ModalStepProfile::now();
+            if (step_t0_ >= 0.0) prof.seconds[fem::ModalStepProfile::Step] += now - step_t0_;
+            step_t0_ = now;
+        }
         modal_->predict(state_.t);
         full_now_ = full_every_ > 0 && step % full_every_ == 0;
         return;
@@ -368,7 +375,11 @@ void CatenarySubsystem::start_modal(const Eigen::VectorXd& d0, const CatenarySte
 // The trial at the watched and kept DOFs and the bars' elongations from the current coefficients;
 // returns the largest change there (of d, and of the bars' elongations).
 double CatenarySubsystem::refresh_modal() {
+    using Profile = fem::ModalStepProfile;
+    Profile& prof = modal_->profile();
     double change = 0.0;
+    std::optional<Profile::Scope> timer;
+    timer.emplace(prof, Profile::WatchedRows);
     for (int k : interest_) {
         double d, v, a;
         modal_->trial_at(k, d, v, a);
@@ -377,12 +388,14 @@ double CatenarySubsystem::refresh_modal() {
         cur_.v[k] = v;
         cur_.a[k] = a;
     }
+    timer.emplace(prof, Profile::SupportRows);
     for (int k : kept_)
         if (mark_[static_cast<std::size_t>(k)] != generation_) {
             const double d = modal_->displacement_at(k);
             change = std::max(change, std::abs(d - cur_.d[k]));
             cur_.d[k] = d;
         }
+    timer.emplace(prof, Profile::DropperRows);
     for (std::size_t b = 0; b < slack_.size(); ++b) {
         const double e = modal_->elongation(b);
         change = std::max(change, std::abs(e - elong_[b]));

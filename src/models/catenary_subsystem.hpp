@@ -153,6 +153,10 @@ private:
     std::vector<std::pair<int, double>> loads_;
     long full_every_ = 0;
     bool full_now_ = false;
+    double step_t0_ = -1.0;  // the profile's start of the current step (fem::ModalStepProfile)
+public:
+    // The modal step's profile (RAILCOSIM_MODAL_PROFILE=1; nullptr with the direct solver).
+    fem::ModalStepProfile* modal_profile() { return modal_ ? &modal_->profile() : nullptr; }
 };
 
 }  // namespace railcosim::models

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <limits>
 #include <numbers>
 #include <fmt/format.h>
@@ -87,6 +88,21 @@ double default_modal_cutoff_hz(const Case& c, const CatenaryModel& cat) { return
 double time_step(const Case& c) { return c.simulation.time_step > 0.0 ? c.simulation.time_step : default_time_step(c); }
 
 namespace {
+
+// A recorder timed as an item of the modal step's profile (fem::ModalStepProfile; profile null: not timed).
+class ProfiledRecorder final : public sim::Recorder {
+public:
+    ProfiledRecorder(sim::Recorder& inner, fem::ModalStepProfile* profile) : inner_(inner), profile_(profile) {}
+    void record(long step, double t_s) override {
+        if (!profile_) return inner_.record(step, t_s);
+        fem::ModalStepProfile::Scope timer(*profile_, fem::ModalStepProfile::Recording);
+        inner_.record(step, t_s);
+    }
+
+private:
+    sim::Recorder& inner_;
+    fem::ModalStepProfile* profile_;
+};
 
 // What the modal solver does not run (yet): refused before anything is solved.
 void check_modal_supported(const Case& c, const CatenaryModel& cat, bool cosimulated) {
@@ -215,7 +231,10 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     sim::LeadingSubsystem* const leading[] = {side.get()};
     sim::Subsystem* const with_fe[] = {side.get()};
     sim::Coupling* const couplings[] = {&contact};
-    sim::Recorder* const recorders[] = {&recorder};
+    // RAILCOSIM_MODAL_PROFILE=1: the recorders' time is an item of the modal step's profile.
+    fem::ModalStepProfile* const profile = catenary.modal_profile();
+    ProfiledRecorder profiled(recorder, profile && profile->on ? profile : nullptr);
+    sim::Recorder* const recorders[] = {&profiled};
     sim::RunStatus status;
     const sim::LoopStats ls =
         sim::run_time_loop(catenary, side->leads() ? std::span(leading) : std::span<sim::LeadingSubsystem* const>(),
@@ -234,6 +253,7 @@ RunResult run_with(const Case& c, const geometry::TrackGeometry& track, const Ca
     res.stats.simulated_s = catenary.time_s();
     res.stats.realtime = controls.realtime;
     res.stats.realtime_stats = pacer.stats();
+    if (profile && profile->on) std::fputs(profile->table(res.stats.modal.modes).c_str(), stderr);
     // The typed records the assessment reads (post), from the channels.
     std::vector<std::string> names;
     for (const PantographConfig& pc : c.pantographs) names.push_back(pc.name);
