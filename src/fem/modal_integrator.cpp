@@ -185,7 +185,16 @@ void ModalStepper::solve_modal(const Eigen::VectorXd& rhs, Eigen::VectorXd& x) c
 void ModalStepper::predict(double t) {
     const double dt = dt_;
     if (profile_.on) ++profile_.steps;
-    ModalStepProfile::Scope timer(profile_, ModalStepProfile::Predictor);
+    // The predictor's time without the dampers' terms inside it (timed apart, as Dampers).
+    struct PredictorTimer {
+        ModalStepProfile& p;
+        double t0, dampers0;
+        ~PredictorTimer() {
+            if (p.on)
+                p.seconds[ModalStepProfile::Predictor] +=
+                    ModalStepProfile::now() - t0 - (p.seconds[ModalStepProfile::Dampers] - dampers0);
+        }
+    } timer{profile_, profile_.on ? ModalStepProfile::now() : 0.0, profile_.seconds[ModalStepProfile::Dampers]};
     dp_ = q_ + dt * qd_ + (0.5 * dt * dt * (1.0 - 2.0 * beta_)) * qdd_;   // Eq. 11.5, per mode
     vp_ = qd_ + (dt * (1.0 - gamma_)) * qdd_;                             // Eq. 11.6
     // rhs = −Φᵀ f_s − C_q ṽ − Ω² d̃ (the loads Φᵀ f enter through the columns)
