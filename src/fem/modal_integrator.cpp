@@ -73,6 +73,33 @@ Eigen::Vector3d dot3(const double* a, const double* x, int m) {
     return out;
 }
 
+// The first two of dot3's sums (d and v) with its accumulators and order: the same bits.
+Eigen::Vector2d dot2(const double* a, const double* x, int m) {
+    const double *x0 = x, *x1 = x + m;
+    int i = 0;
+    Eigen::Vector2d out = Eigen::Vector2d::Zero();
+#if defined(__SSE2__)
+    __m128d d0 = _mm_setzero_pd(), d1 = d0, v0 = d0, v1 = d0;
+    for (; i + 4 <= m; i += 4) {
+        const __m128d lo = _mm_loadu_pd(a + i), hi = _mm_loadu_pd(a + i + 2);
+        d0 = _mm_add_pd(d0, _mm_mul_pd(lo, _mm_loadu_pd(x0 + i)));
+        d1 = _mm_add_pd(d1, _mm_mul_pd(hi, _mm_loadu_pd(x0 + i + 2)));
+        v0 = _mm_add_pd(v0, _mm_mul_pd(lo, _mm_loadu_pd(x1 + i)));
+        v1 = _mm_add_pd(v1, _mm_mul_pd(hi, _mm_loadu_pd(x1 + i + 2)));
+    }
+    double r[2];
+    _mm_storeu_pd(r, _mm_add_pd(d0, d1));
+    out[0] = r[0] + r[1];
+    _mm_storeu_pd(r, _mm_add_pd(v0, v1));
+    out[1] = r[0] + r[1];
+#endif
+    for (; i < m; ++i) {
+        out[0] += a[i] * x0[i];
+        out[1] += a[i] * x1[i];
+    }
+    return out;
+}
+
 }  // namespace
 
 double ModalStepProfile::now() {
@@ -170,7 +197,7 @@ ModalStepper::ModalStepper(const FeModel& model, const FeSystem& sys, const Slac
     dp_.setZero(m_); vp_.setZero(m_); rhs_.setZero(m_); a0_.setZero(m_); tmp_.setZero(m_); tmp_r_.setZero(r);
     end0_.setZero(m_, 3);
     bar0_.setZero(static_cast<Eigen::Index>(bars.size()));
-    dof0_.assign(static_cast<std::size_t>(n_), Eigen::Vector3d::Zero());
+    dof0_.assign(static_cast<std::size_t>(n_), Eigen::Vector2d::Zero());
     dof_step_.assign(static_cast<std::size_t>(n_), -1);
     dofd0_.assign(static_cast<std::size_t>(n_), 0.0);
     dofd_step_.assign(static_cast<std::size_t>(n_), -1);
@@ -280,19 +307,18 @@ const Eigen::Vector3d& ModalStepper::column_at(Column& c, int k) {
     return c.at.emplace(k, Eigen::Vector3d(c.kinv[k] + dot4(phi, c.w.data(), m_), gamma_ * dt_ * pz, pz)).first->second;
 }
 
-void ModalStepper::trial_at(int k, double& d, double& v, double& a) {
+void ModalStepper::trial_at(int k, double& d, double& v) {
     const auto uk = static_cast<std::size_t>(k);
     if (dof_step_[uk] != step_id_) {
-        dof0_[uk] = dot3(phit_.col(k).data(), end0_.data(), m_);
+        dof0_[uk] = dot2(phit_.col(k).data(), end0_.data(), m_);
         dof0_[uk][0] += base_[k];
         dof_step_[uk] = step_id_;
     }
-    Eigen::Vector3d x = dof0_[uk];
+    Eigen::Vector2d x = dof0_[uk];
     for (const Active& ac : active_)
-        if (ac.coef != 0.0) x += ac.coef * column_at(cols_[static_cast<std::size_t>(ac.slot)], k);
+        if (ac.coef != 0.0) x += ac.coef * column_at(cols_[static_cast<std::size_t>(ac.slot)], k).head<2>();
     d = x[0];
     v = x[1];
-    a = x[2];
 }
 
 double ModalStepper::displacement_at(int k) {

@@ -98,8 +98,10 @@ public:
     // Start a step from the committed modal state: predictor and the step without nonlinear force.
     void predict(double t);
     // Keys as InfluenceColumns: a DOF in [0, n) or n + k for tension-only bar k.
-    // Trial d, v, a at DOF k from the current coefficients (the base part computed once per step).
-    void trial_at(int k, double& d, double& v, double& a);
+    // Trial d and v at DOF k from the current coefficients (the base part computed once per step).
+    // Not the acceleration: no coupling reads it, and the catenary frames take the full state
+    // (the step's profile, docs/modal-solver.md "minfo": a third of these rows' multiply-adds).
+    void trial_at(int k, double& d, double& v);
     // The trial displacement alone at DOF k (a third of trial_at's base work): for DOFs that are
     // only recorded (the supports' uplift), not read by a force.
     double displacement_at(int k);
@@ -156,7 +158,7 @@ private:
     Eigen::VectorXd dp_, vp_, rhs_, a0_, tmp_, tmp_r_;
     Eigen::Matrix<double, Eigen::Dynamic, 3> end0_;  // [d, v, a] of the step's base part
     Eigen::VectorXd bar0_;        // bar elongations of the step's base part
-    std::vector<Eigen::Vector3d> dof0_;   // base d, v, a per DOF, valid when dof_step_ == step_id_
+    std::vector<Eigen::Vector2d> dof0_;   // base d, v per DOF, valid when dof_step_ == step_id_
     std::vector<long> dof_step_;
     std::vector<double> dofd0_;           // base d alone per DOF (displacement_at), valid when dofd_step_ == step_id_
     std::vector<long> dofd_step_;

@@ -295,10 +295,9 @@ void CatenarySubsystem::commit() {
     if (full_now_) {
         state_ = cur_;
     } else {
-        for (int k : interest_) {
+        for (int k : interest_) {  // d and v: the acceleration is current on the full-state steps only
             state_.d[k] = cur_.d[k];
             state_.v[k] = cur_.v[k];
-            state_.a[k] = cur_.a[k];
         }
         for (int k : kept_) state_.d[k] = cur_.d[k];  // d only: the recorders read no more there
         state_.t = cur_.t;
@@ -381,12 +380,11 @@ double CatenarySubsystem::refresh_modal() {
     std::optional<Profile::Scope> timer;
     timer.emplace(prof, Profile::WatchedRows);
     for (int k : interest_) {
-        double d, v, a;
-        modal_->trial_at(k, d, v, a);
+        double d, v;  // not a: read by no coupling; the catenary frames' steps take the full state
+        modal_->trial_at(k, d, v);
         change = std::max(change, std::abs(d - cur_.d[k]));
         cur_.d[k] = d;
         cur_.v[k] = v;
-        cur_.a[k] = a;
     }
     timer.emplace(prof, Profile::SupportRows);
     for (int k : kept_)

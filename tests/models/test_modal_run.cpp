@@ -577,8 +577,8 @@ TEST(ModalRun, ResidualFlexibilityIsExactAtTheClampTheWireAndAlongTheDroppers) {
         st.set_loads(unit, ++step);
         double worst = 0.0, scale = 0.0, missed = 0.0;
         for (int k : watch) {
-            double d, v, a;
-            st.trial_at(k, d, v, a);
+            double d, v;
+            st.trial_at(k, d, v);
             worst = std::max(worst, std::abs((d - d0[k]) - x[k]));
             scale = std::max(scale, std::abs(x[k]));
             missed = std::max(missed, std::abs(modes_alone[k] - x[k]));
