@@ -2,6 +2,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdlib>
+#include <ctime>
 #include <fmt/format.h>
 
 #include "core/error.hpp"
@@ -71,7 +73,57 @@ Eigen::Vector3d dot3(const double* a, const double* x, int m) {
     return out;
 }
 
+// The first two of dot3's sums (d and v) with its accumulators and order: the same bits.
+Eigen::Vector2d dot2(const double* a, const double* x, int m) {
+    const double *x0 = x, *x1 = x + m;
+    int i = 0;
+    Eigen::Vector2d out = Eigen::Vector2d::Zero();
+#if defined(__SSE2__)
+    __m128d d0 = _mm_setzero_pd(), d1 = d0, v0 = d0, v1 = d0;
+    for (; i + 4 <= m; i += 4) {
+        const __m128d lo = _mm_loadu_pd(a + i), hi = _mm_loadu_pd(a + i + 2);
+        d0 = _mm_add_pd(d0, _mm_mul_pd(lo, _mm_loadu_pd(x0 + i)));
+        d1 = _mm_add_pd(d1, _mm_mul_pd(hi, _mm_loadu_pd(x0 + i + 2)));
+        v0 = _mm_add_pd(v0, _mm_mul_pd(lo, _mm_loadu_pd(x1 + i)));
+        v1 = _mm_add_pd(v1, _mm_mul_pd(hi, _mm_loadu_pd(x1 + i + 2)));
+    }
+    double r[2];
+    _mm_storeu_pd(r, _mm_add_pd(d0, d1));
+    out[0] = r[0] + r[1];
+    _mm_storeu_pd(r, _mm_add_pd(v0, v1));
+    out[1] = r[0] + r[1];
+#endif
+    for (; i < m; ++i) {
+        out[0] += a[i] * x0[i];
+        out[1] += a[i] * x1[i];
+    }
+    return out;
+}
+
 }  // namespace
+
+double ModalStepProfile::now() {
+    timespec ts{};
+    clock_gettime(CLOCK_THREAD_CPUTIME_ID, &ts);
+    return static_cast<double>(ts.tv_sec) + 1e-9 * static_cast<double>(ts.tv_nsec);
+}
+
+std::string ModalStepProfile::table(int modes) const {
+    static const char* const names[Count] = {
+        "predictor and base [d, v, a] (O(m))", "dampers' terms and Woodbury (O(m r))", "watched rows (contact window)",
+        "support rows (uplift, d only)", "dropper rows (G q and column sums)", "slack solve", "new load columns",
+        "Newmark update (O(m))", "recording", "whole step"};
+    const double per = steps > 0 ? 1e6 / static_cast<double>(steps) : 0.0;
+    std::string out = fmt::format("modal step profile: {} steps, {} modes, thread CPU µs per step\n", steps, modes);
+    double items = 0.0;
+    for (int i = 0; i < Step; ++i) items += seconds[i];
+    for (int i = 0; i <= Step; ++i)
+        out += fmt::format("  {:<40} {:9.1f} µs  {:5.1f} %\n", names[i], seconds[i] * per,
+                           seconds[Step] > 0.0 ? 100.0 * seconds[i] / seconds[Step] : 0.0);
+    out += fmt::format("  {:<40} {:9.1f} µs  {:5.1f} %\n", "rest (contact, pantograph, loop)", (seconds[Step] - items) * per,
+                       seconds[Step] > 0.0 ? 100.0 * (seconds[Step] - items) / seconds[Step] : 0.0);
+    return out;
+}
 
 // The set-up: everything of size n is done here, once (docs/modal-solver.md, "cost").
 ModalStepper::ModalStepper(const FeModel& model, const FeSystem& sys, const SlackBars& bars, ModalBasis basis,
@@ -79,6 +131,7 @@ ModalStepper::ModalStepper(const FeModel& model, const FeSystem& sys, const Slac
     : sys_(sys), bars_(bars), n_(sys.n), m_(basis.count()), dt_(dt), capacity_(std::max(8, column_capacity)) {
     RAILCOSIM_CHECK(dt > 0.0, "time step must be positive");
     RAILCOSIM_CHECK(basis.phit.cols() == n_, "modal basis: its size does not match the model");
+    if (const char* e = std::getenv("RAILCOSIM_MODAL_PROFILE"); e && *e == '1') profile_.on = true;
     // Φᵀ is taken over, not copied (the basis is n·m doubles): everything below reads it.
     phit_ = std::move(basis.phit);
     omega2_ = basis.omega_rad_s.array().square();
@@ -144,7 +197,7 @@ ModalStepper::ModalStepper(const FeModel& model, const FeSystem& sys, const Slac
     dp_.setZero(m_); vp_.setZero(m_); rhs_.setZero(m_); a0_.setZero(m_); tmp_.setZero(m_); tmp_r_.setZero(r);
     end0_.setZero(m_, 3);
     bar0_.setZero(static_cast<Eigen::Index>(bars.size()));
-    dof0_.assign(static_cast<std::size_t>(n_), Eigen::Vector3d::Zero());
+    dof0_.assign(static_cast<std::size_t>(n_), Eigen::Vector2d::Zero());
     dof_step_.assign(static_cast<std::size_t>(n_), -1);
     dofd0_.assign(static_cast<std::size_t>(n_), 0.0);
     dofd_step_.assign(static_cast<std::size_t>(n_), -1);
@@ -158,12 +211,26 @@ void ModalStepper::solve_modal(const Eigen::VectorXd& rhs, Eigen::VectorXd& x) c
 
 void ModalStepper::predict(double t) {
     const double dt = dt_;
+    if (profile_.on) ++profile_.steps;
+    // The predictor's time without the dampers' terms inside it (timed apart, as Dampers).
+    struct PredictorTimer {
+        ModalStepProfile& p;
+        double t0, dampers0;
+        ~PredictorTimer() {
+            if (p.on)
+                p.seconds[ModalStepProfile::Predictor] +=
+                    ModalStepProfile::now() - t0 - (p.seconds[ModalStepProfile::Dampers] - dampers0);
+        }
+    } timer{profile_, profile_.on ? ModalStepProfile::now() : 0.0, profile_.seconds[ModalStepProfile::Dampers]};
     dp_ = q_ + dt * qd_ + (0.5 * dt * dt * (1.0 - 2.0 * beta_)) * qdd_;   // Eq. 11.5, per mode
     vp_ = qd_ + (dt * (1.0 - gamma_)) * qdd_;                             // Eq. 11.6
     // rhs = −Φᵀ f_s − C_q ṽ − Ω² d̃ (the loads Φᵀ f enter through the columns)
     rhs_ = -p_s_ - c_modal_.cwiseProduct(vp_) - omega2_.cwiseProduct(dp_);
-    if (psi_.cols() > 0) rhs_.noalias() -= psi_ * (c_ss_ * (psi_.transpose() * vp_));
-    solve_modal(rhs_, a0_);
+    {
+        ModalStepProfile::Scope dampers(profile_, ModalStepProfile::Dampers);
+        if (psi_.cols() > 0) rhs_.noalias() -= psi_ * (c_ss_ * (psi_.transpose() * vp_));
+        solve_modal(rhs_, a0_);
+    }
     end0_.col(0) = dp_ + (beta_ * dt * dt) * a0_;
     end0_.col(1) = vp_ + (gamma_ * dt) * a0_;
     end0_.col(2) = a0_;
@@ -192,6 +259,7 @@ int ModalStepper::column(int key, long) {
             cols_.emplace_back();
         }
     }
+    ModalStepProfile::Scope timer(profile_, ModalStepProfile::Columns);
     Column& c = cols_[static_cast<std::size_t>(s)];
     if (c.key >= 0) slot_of_key_[static_cast<std::size_t>(c.key)] = -1;
     c.key = key;
@@ -239,19 +307,18 @@ const Eigen::Vector3d& ModalStepper::column_at(Column& c, int k) {
     return c.at.emplace(k, Eigen::Vector3d(c.kinv[k] + dot4(phi, c.w.data(), m_), gamma_ * dt_ * pz, pz)).first->second;
 }
 
-void ModalStepper::trial_at(int k, double& d, double& v, double& a) {
+void ModalStepper::trial_at(int k, double& d, double& v) {
     const auto uk = static_cast<std::size_t>(k);
     if (dof_step_[uk] != step_id_) {
-        dof0_[uk] = dot3(phit_.col(k).data(), end0_.data(), m_);
+        dof0_[uk] = dot2(phit_.col(k).data(), end0_.data(), m_);
         dof0_[uk][0] += base_[k];
         dof_step_[uk] = step_id_;
     }
-    Eigen::Vector3d x = dof0_[uk];
+    Eigen::Vector2d x = dof0_[uk];
     for (const Active& ac : active_)
-        if (ac.coef != 0.0) x += ac.coef * column_at(cols_[static_cast<std::size_t>(ac.slot)], k);
+        if (ac.coef != 0.0) x += ac.coef * column_at(cols_[static_cast<std::size_t>(ac.slot)], k).head<2>();
     d = x[0];
     v = x[1];
-    a = x[2];
 }
 
 double ModalStepper::displacement_at(int k) {
@@ -290,6 +357,15 @@ void ModalStepper::set_loads(std::span<const std::pair<int, double>> loads, long
 
 int ModalStepper::set_loads_with_slack(std::span<const std::pair<int, double>> interface, long step, int max_passes) {
     const int n = n_;
+    // The slack solve's time without the new columns it asks for (timed apart, as Columns).
+    const double t0 = profile_.on ? ModalStepProfile::now() : 0.0, cols0 = profile_.seconds[ModalStepProfile::Columns];
+    struct SlackTimer {
+        ModalStepProfile& p;
+        double t0, cols0;
+        ~SlackTimer() {
+            if (p.on) p.seconds[ModalStepProfile::Slack] += ModalStepProfile::now() - t0 - (p.seconds[ModalStepProfile::Columns] - cols0);
+        }
+    } slack_timer{profile_, t0, cols0};
     // The interface loads alone: the bars' elongations under them.
     set_loads(interface, step);
     const Eigen::Index nb = static_cast<Eigen::Index>(bars_.size());
@@ -332,6 +408,7 @@ int ModalStepper::set_loads_with_slack(std::span<const std::pair<int, double>> i
 }
 
 bool ModalStepper::complete() {
+    ModalStepProfile::Scope timer(profile_, ModalStepProfile::Update);
     qdd1_ = a0_;
     for (const Active& ac : active_)
         if (ac.coef != 0.0) qdd1_.noalias() += ac.coef * cols_[static_cast<std::size_t>(ac.slot)].z;

@@ -1,8 +1,11 @@
 #include "models/catenary_subsystem.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
+#include <ctime>
 #include <fmt/format.h>
+#include <optional>
 
 #include "core/error.hpp"
 #include "fem/modal_cache.hpp"
@@ -57,6 +60,12 @@ void CatenarySubsystem::start(const Eigen::VectorXd& d0, const CatenaryStepping&
 void CatenarySubsystem::begin_step(long step) {
     if (modal_) {
         step_ = step;
+        fem::ModalStepProfile& prof = modal_->profile();
+        if (prof.on) {  // the whole step: from this step's start to the next's
+            const double now = fem::ModalStepProfile::now();
+            if (step_t0_ >= 0.0) prof.seconds[fem::ModalStepProfile::Step] += now - step_t0_;
+            step_t0_ = now;
+        }
         modal_->predict(state_.t);
         full_now_ = full_every_ > 0 && step % full_every_ == 0;
         return;
@@ -286,10 +295,9 @@ void CatenarySubsystem::commit() {
     if (full_now_) {
         state_ = cur_;
     } else {
-        for (int k : interest_) {
+        for (int k : interest_) {  // d and v: the acceleration is current on the full-state steps only
             state_.d[k] = cur_.d[k];
             state_.v[k] = cur_.v[k];
-            state_.a[k] = cur_.a[k];
         }
         for (int k : kept_) state_.d[k] = cur_.d[k];  // d only: the recorders read no more there
         state_.t = cur_.t;
@@ -310,7 +318,21 @@ void CatenarySubsystem::start_modal(const Eigen::VectorXd& d0, const CatenarySte
                          "modal: the modal solver integrates with Newmark's trapezoidal rule only (no hht, no verify_low_rank)");
     fem::ModalOptions o;
     o.cutoff_hz = std::max(stepping.modal_cutoff_hz, stepping.modal_basis_cutoff_hz);
+    modal_info_.basis_cutoff_hz = o.cutoff_hz;
+    modal_info_.cache_key = fem::mode_cache_key(sys_, o);
+    // CPU of the process (std::clock: every thread's; nothing else runs during the set-up).
+    const auto cpu_now = [] { return static_cast<double>(std::clock()) / CLOCKS_PER_SEC; };
+    const auto wall_now = [] { return std::chrono::steady_clock::now(); };
+    const auto wall_since = [&](auto t0) { return std::chrono::duration<double>(wall_now() - t0).count(); };
+    const double cpu0 = cpu_now();
+    const auto wall0 = wall_now();
     fem::CachedModes cm = fem::cached_modes(sys_, o, stepping.mode_cache_dir);
+    modal_info_.obtain_cpu_s = cpu_now() - cpu0;
+    modal_info_.obtain_wall_s = wall_since(wall0);
+    modal_info_.windows = cm.basis.windows;
+    modal_info_.fallback_windows = cm.basis.fallback_windows;
+    modal_info_.threads = cm.from_cache ? 0 : cm.basis.threads;
+    modal_info_.operations = cm.basis.operations;
     if (o.cutoff_hz > stepping.modal_cutoff_hz) {  // a shared basis: keep the modes below the cut-off
         const double w_cut = 2.0 * 3.14159265358979323846 * stepping.modal_cutoff_hz;
         Eigen::Index m = 0;
@@ -329,11 +351,17 @@ void CatenarySubsystem::start_modal(const Eigen::VectorXd& d0, const CatenarySte
     modal_info_.highest_hz = cm.basis.highest_hz();
     modal_info_.cutoff_hz = o.cutoff_hz;
     modal_info_.seconds = cm.from_cache ? 0.0 : cm.basis.seconds;
+    // The computation's CPU: all of obtaining the modes but the storing, which is small against it.
+    modal_info_.compute_cpu_s = cm.from_cache ? 0.0 : modal_info_.obtain_cpu_s;
     modal_info_.from_cache = cm.from_cache;
     modal_info_.cache_path = cm.path;
     modal_info_.cache_rejected = cm.rejected;
     modal_info_.basis_bytes = static_cast<double>(cm.basis.bytes());
+    const double cpu1 = cpu_now();
+    const auto wall1 = wall_now();
     modal_ = std::make_unique<fem::ModalStepper>(model_, sys_, slack_, std::move(cm.basis), stepping.dt_s, d0, columns);
+    modal_info_.setup_cpu_s = cpu_now() - cpu1;
+    modal_info_.setup_wall_s = wall_since(wall1);
     n_ = sys_.n;
     mark_.assign(static_cast<std::size_t>(n_), -1);
     elong_.assign(slack_.size(), 0.0);
@@ -346,21 +374,26 @@ void CatenarySubsystem::start_modal(const Eigen::VectorXd& d0, const CatenarySte
 // The trial at the watched and kept DOFs and the bars' elongations from the current coefficients;
 // returns the largest change there (of d, and of the bars' elongations).
 double CatenarySubsystem::refresh_modal() {
+    using Profile = fem::ModalStepProfile;
+    Profile& prof = modal_->profile();
     double change = 0.0;
+    std::optional<Profile::Scope> timer;
+    timer.emplace(prof, Profile::WatchedRows);
     for (int k : interest_) {
-        double d, v, a;
-        modal_->trial_at(k, d, v, a);
+        double d, v;  // not a: read by no coupling; the catenary frames' steps take the full state
+        modal_->trial_at(k, d, v);
         change = std::max(change, std::abs(d - cur_.d[k]));
         cur_.d[k] = d;
         cur_.v[k] = v;
-        cur_.a[k] = a;
     }
+    timer.emplace(prof, Profile::SupportRows);
     for (int k : kept_)
         if (mark_[static_cast<std::size_t>(k)] != generation_) {
             const double d = modal_->displacement_at(k);
             change = std::max(change, std::abs(d - cur_.d[k]));
             cur_.d[k] = d;
         }
+    timer.emplace(prof, Profile::DropperRows);
     for (std::size_t b = 0; b < slack_.size(); ++b) {
         const double e = modal_->elongation(b);
         change = std::max(change, std::abs(e - elong_[b]));
