@@ -9,6 +9,9 @@
 //                                    points — for this pair already the centred wheelset (two tread
 //                                    points, at 3.6° and 1.4°). Counter "points": must be 2.
 //   BM_WheelRailEvaluationOnePoint   the same at y = 3 mm (one point on the left wheel).
+//   BM_WheelRailSearchTwoPoints,     the contact search alone (find_wheel_contacts) at the same
+//   BM_WheelRailSearchOnePoint       poses: the evaluation minus these is the normal contact and
+//                                    creep forces (issue 18's profile of the contact cost).
 //   BM_WheelRailSweep21              the whole computation of `railcosim wheelrail` for the
 //                                    example's 21 shifts (load balance per shift, forces, Δr, the
 //                                    EN 15302 conicity), without reading files or writing output.
@@ -50,7 +53,7 @@ contact::WheelsetPose two_point_pose(const Fixture& f, int& side) {
     return {};
 }
 
-void evaluation(benchmark::State& state, bool two_points) {
+void evaluation(benchmark::State& state, bool two_points, bool search_only = false) {
     const Fixture& f = fixture();
     int side = 0;
     contact::WheelsetPose pose;
@@ -68,6 +71,14 @@ void evaluation(benchmark::State& state, bool two_points) {
     motion.omega_T = (f.c.speed_mps / f.c.nominal_radius_m) * (contact::wheelset_rotation(pose) * Eigen::Vector3d::UnitY());
     contact::WheelContacts contacts;
     contact::WheelForces forces;
+    if (search_only) {
+        for (auto _ : state) {
+            contact::find_wheel_contacts(f.pair, side, pose, {}, contacts);
+            benchmark::DoNotOptimize(contacts.points[0].penetration_m);
+        }
+        state.counters["points"] = contacts.count;
+        return;
+    }
     for (auto _ : state) {
         contact::find_wheel_contacts(f.pair, side, pose, {}, contacts);
         contact::wheel_forces(f.pair, contacts, side, pose, motion, f.material, forces);
@@ -79,6 +90,8 @@ void evaluation(benchmark::State& state, bool two_points) {
 
 void BM_WheelRailEvaluationTwoPoints(benchmark::State& state) { evaluation(state, true); }
 void BM_WheelRailEvaluationOnePoint(benchmark::State& state) { evaluation(state, false); }
+void BM_WheelRailSearchTwoPoints(benchmark::State& state) { evaluation(state, true, true); }
+void BM_WheelRailSearchOnePoint(benchmark::State& state) { evaluation(state, false, true); }
 
 void BM_WheelRailSweep21(benchmark::State& state) {
     const Fixture& f = fixture();
@@ -95,4 +108,6 @@ void BM_WheelRailSweep21(benchmark::State& state) {
 
 BENCHMARK(BM_WheelRailEvaluationTwoPoints)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_WheelRailEvaluationOnePoint)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_WheelRailSearchTwoPoints)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_WheelRailSearchOnePoint)->Unit(benchmark::kMicrosecond);
 BENCHMARK(BM_WheelRailSweep21)->Unit(benchmark::kMillisecond)->Iterations(3);
