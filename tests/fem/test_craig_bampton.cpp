@@ -12,7 +12,9 @@
 #include <string>
 
 #include "app/pipeline.hpp"
+#include "core/error.hpp"
 #include "fem/craig_bampton.hpp"
+#include "fem/nonlinear.hpp"
 #include "fem/solver.hpp"
 #include "geometry/track_factory.hpp"
 #include "io/case_loader.hpp"
@@ -326,18 +328,20 @@ struct MovingLoad {
 };
 }  // namespace
 
+namespace {
 // Stage 3, linear part: the reduced system through the direct solver's Newmark step (fem::Newmark on
 // cb.reduced()) against the full system, EN 50318 catenary, a 150 N upward force moving at 300 km/h
 // along the contact wire for 0.2 s from the start of span 5, all droppers taut and no contact
 // stiffness (the nonlinear forces are the next step). Prints the deviation of the loaded point's
 // displacement (with and without the truncated modes' static part R_s b at the point) and of a
 // dropper clamp, and the CPU of the two stepping loops.
-TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) {
+void run_moving_load(double F, bool slack, std::initializer_list<double> cutoffs) {
     Case kase = io::load_case(kEn50318);
     const auto track = geometry::make_track(kase.track);
     const models::CatenaryModel cat = models::build_catenary(kase.catenary, *track);
     const fem::FeSystem sys = fem::assemble(cat.fe);
-    const double dt = models::time_step(kase), V = 300.0 / 3.6, F = 150.0, duration = 0.2;
+    const double dt = models::time_step(kase), V = 300.0 / 3.6, duration = 0.2;
+    const fem::SlackBars bars(cat.fe, sys);
     const int steps = static_cast<int>(std::lround(duration / dt));
     const double x0 = cat.first_span_start_s + 4.0 * cat.span_length;
     MovingLoad path;
@@ -347,7 +351,7 @@ TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) {
         path.node.push_back(b.j);
         path.x.push_back(cat.fe.nodes[static_cast<std::size_t>(b.j)].p0_W.x());
     }
-    ASSERT_TRUE(std::is_sorted(path.x.begin(), path.x.end()));
+    RAILCOSIM_CHECK(std::is_sorted(path.x.begin(), path.x.end()), "wire nodes in order");
     auto load_at = [&](double t, std::array<std::pair<int, double>, 2>& b) {
         const double s = x0 + V * t;
         const int e = path.element_at(s);
@@ -358,7 +362,7 @@ TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) {
     int clamp_dof = -1;
     for (std::size_t k = 0; k < cat.dropper_s.size(); ++k)
         if (cat.dropper_s[k] > x0 + 5.0) { clamp_dof = sys.free_dof(cat.cw_dropper_nodes[k], 2); break; }
-    ASSERT_GE(clamp_dof, 0);
+    RAILCOSIM_CHECK(clamp_dof >= 0, "a clamp in the span");
 
     // Full system.
     const fem::FactorisedSpd K(sys.K);
@@ -369,6 +373,7 @@ TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) {
     std::vector<double> u_full(static_cast<std::size_t>(steps)), c_full(static_cast<std::size_t>(steps));
     std::array<std::pair<int, double>, 2> b{};
     double cpu_full = 0.0;
+    long slack_full = 0, solves_full = 0;
     {
         fem::Newmark nm(sys, dt);
         Eigen::VectorXd f = Eigen::VectorXd::Zero(sys.n);
@@ -377,9 +382,21 @@ TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) {
         for (int k = 0; k < steps; ++k) {
             nm.predict(s);
             load_at(nm.next_time(), b);
-            for (const auto& [dof, w] : b) f[dof] = F * w;
-            nm.solve(f, trial);
-            for (const auto& [dof, w] : b) f[dof] = 0.0;
+            // Fixed-point iteration on the droppers' slack compensation (thesis Eq. 5.10), as the
+            // direct step converges it: re-solved until the droppers' DOFs stop moving.
+            trial.d = s.d;
+            for (int it = 0; it < 100; ++it) {
+                f.setZero();
+                for (const auto& [dof, w] : b) f[dof] += F * w;
+                if (slack) {
+                    const int n_slack = bars.add_compensation(trial.d, f);
+                    if (it == 0) slack_full += n_slack;
+                }
+                const Eigen::VectorXd before = trial.d;
+                nm.solve(f, trial);
+                ++solves_full;
+                if (!slack || (trial.d - before).cwiseAbs().maxCoeff() < 1e-13) break;
+            }
             s = trial;
             u_full[k] = b[0].second * (s.d[b[0].first] - d_static[b[0].first]) + b[1].second * (s.d[b[1].first] - d_static[b[1].first]);
             c_full[k] = s.d[clamp_dof] - d_static[clamp_dof];
@@ -388,11 +405,12 @@ TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) {
     }
     double amp = 0.0, amp_c = 0.0;
     for (int k = 0; k < steps; ++k) { amp = std::max(amp, std::abs(u_full[k])); amp_c = std::max(amp_c, std::abs(c_full[k])); }
-    std::printf("EN 50318, %d full DOFs, %d steps of %.3g ms: full Newmark %.2f s CPU; loaded point max %.3e m, clamp %.3e m\n",
-                sys.n, steps, 1e3 * dt, cpu_full, amp, amp_c);
+    std::printf("EN 50318, %.0f N%s, %d full DOFs, %d steps of %.3g ms: full Newmark %.2f s CPU (%ld solves, %ld slack "
+                "dropper-steps); loaded point max %.3e m, clamp %.3e m\n", F, slack ? " with dropper slack" : "", sys.n,
+                steps, 1e3 * dt, cpu_full, solves_full, slack_full, amp, amp_c);
     std::printf("cut-off Hz | reduced n | max dev. point (with R_s) | without R_s | max dev. clamp | reduced CPU s | ratio\n");
     const std::vector<int> boundary = fem::free_dofs_of_nodes(sys, fem::cms_boundary_nodes(cat.fe));
-    for (double cut : {127.0, 169.0}) {
+    for (double cut : cutoffs) {
         fem::CmsOptions o;
         o.cutoff_hz = cut;
         const fem::CraigBampton cb(sys, boundary, o);
@@ -406,6 +424,11 @@ TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) {
         Eigen::VectorXd f = Eigen::VectorXd::Zero(red.n), scratch = Eigen::VectorXd::Zero(sys.n);
         std::vector<std::pair<int, double>> br;
         double dev = 0.0, dev_plain = 0.0, dev_c = 0.0, cpu = 0.0;
+        long slack_red = 0, solves_red = 0;
+        Eigen::VectorXd d_b = Eigen::VectorXd::Zero(sys.n), f_b = Eigen::VectorXd::Zero(sys.n);
+        std::vector<int> bar_dofs;  // the droppers' DOFs: boundary DOFs, so the reduced state holds them
+        for (std::size_t k = 0; k < bars.size(); ++k)
+            for (int dof : bars.dofs(k)) if (dof >= 0) bar_dofs.push_back(dof);
         const Eigen::VectorXd x_static = r.d;
         for (int k = 0; k < steps; ++k) {
             const std::clock_t c0 = std::clock();
@@ -413,9 +436,23 @@ TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) {
             load_at(nm.next_time(), b);
             br.clear();
             cb.reduce_load(b, br);
-            for (const auto& [j, v] : br) f[j] = F * v;
-            nm.solve(f, trial);
-            for (const auto& [j, v] : br) f[j] = 0.0;
+            trial.d = r.d;
+            for (int it = 0; it < 100; ++it) {
+                f.setZero();
+                for (const auto& [j, v] : br) f[j] += F * v;
+                if (slack) {
+                    // The droppers act on boundary DOFs: their elongation and compensation are the
+                    // direct solver's, read and applied through the identity rows of T.
+                    for (int dof : bar_dofs) { d_b[dof] = trial.d[cb.reduced_of(dof)]; f_b[dof] = 0.0; }
+                    const int n_slack = bars.add_compensation(d_b, f_b);
+                    if (it == 0) slack_red += n_slack;
+                    for (int dof : bar_dofs) f[cb.reduced_of(dof)] += f_b[dof];
+                }
+                const Eigen::VectorXd before = trial.d;
+                nm.solve(f, trial);
+                ++solves_red;
+                if (!slack || (trial.d - before).cwiseAbs().maxCoeff() < 1e-13) break;
+            }
             r = trial;
             cpu += static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
             // The loaded point: T rows, and the truncated modes' static part F bᵀ R_s b.
@@ -431,9 +468,20 @@ TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) {
             dev_plain = std::max(dev_plain, std::abs(u - u_full[k]));
             dev_c = std::max(dev_c, std::abs(cb.value_at(clamp_dof, r.d) - cb.value_at(clamp_dof, x_static) - c_full[k]));
         }
-        std::printf("%10.0f | %9d | %25.3e | %11.3e | %14.3e | %13.2f | %.3f\n", cut, red.n, dev / amp, dev_plain / amp,
-                    dev_c / amp_c, cpu, cpu / cpu_full);
+        std::printf("%10.0f | %9d | %25.3e | %11.3e | %14.3e | %13.2f | %.3f | %ld solves, %ld slack dropper-steps\n", cut,
+                    red.n, dev / amp, dev_plain / amp, dev_c / amp_c, cpu, cpu / cpu_full, solves_red, slack_red);
         EXPECT_LT(dev, dev_plain);  // the residual flexibility brings the loaded point closer
+        // At and above the filter term (127 Hz); measured 2.6e-3 / 1.4e-3 of the loaded point's largest
+        // displacement at 127 / 169 Hz with 150 N (3.0e-3 / 1.1e-3 with 400 N and slack droppers); 80 Hz
+        // is printed for the table (7.5e-3).
+        if (cut >= 127.0) EXPECT_LT(dev, 5e-3 * amp);
         EXPECT_LT(cpu, cpu_full);
     }
 }
+}  // namespace
+
+TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) { run_moving_load(150.0, false, {80.0, 127.0, 169.0}); }
+
+// The same with a force large enough that droppers go slack, their compensation iterated to
+// convergence in both solvers within each step.
+TEST(CraigBampton, MovingLoadOnEn50318WithSlackDroppers) { run_moving_load(400.0, true, {127.0, 169.0}); }
