@@ -4,7 +4,7 @@
 
 #include <Eigen/Eigenvalues>
 #include <algorithm>
-#include <chrono>
+#include <ctime>
 #include <cmath>
 #include <fmt/format.h>
 #include <numbers>
@@ -134,7 +134,7 @@ void add_boundary_entries(Triplets& t, const SparseMatrix& A, const std::vector<
 
 CraigBampton::CraigBampton(const FeSystem& sys, std::span<const int> boundary, const CmsOptions& options)
     : sys_(sys), n_(sys.n) {
-    const auto t0 = std::chrono::steady_clock::now();
+    const std::clock_t t0 = std::clock();
     const auto n = static_cast<std::size_t>(n_);
     RAILCOSIM_CHECK(options.cutoff_hz >= 0.0, "Craig-Bampton cut-off must be >= 0");
     red_of_.assign(n, -1);
@@ -256,7 +256,7 @@ CraigBampton::CraigBampton(const FeSystem& sys, std::span<const int> boundary, c
     T_.makeCompressed();
     T_rows_ = T_;
     reduced_.f_const = reduce_load(sys.f_const);
-    seconds_ = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    seconds_ = static_cast<double>(std::clock() - t0) / CLOCKS_PER_SEC;
 }
 
 int CraigBampton::largest_component_dofs() const {

@@ -78,7 +78,7 @@ public:
     const FeSystem& reduced() const { return reduced_; }
     // T (n × n_r), explicit, for tests and the map of loads.
     const SparseMatrix& transformation() const { return T_; }
-    double seconds() const { return seconds_; }  // wall time of the reduction
+    double seconds() const { return seconds_; }  // CPU time of the reduction (process clock; single-threaded)
 
     // Reduced index of a boundary free DOF, −1 for an interior one.
     int reduced_of(int free_dof) const { return red_of_[static_cast<std::size_t>(free_dof)]; }

@@ -263,8 +263,9 @@ fem::SparseMatrix effective(const fem::FeSystem& s, double dt) {
 
 // Sizes of the reduction of one case's catenary, printed as a table row per cut-off; the statics of
 // its constant load checked against the full solve.
-void report_reduction(const std::string& file, std::initializer_list<double> cutoffs) {
+void report_reduction(const std::string& file, std::initializer_list<double> cutoffs, int spans = 0) {
     Case kase = io::load_case(file);
+    if (spans > 0) kase.catenary.spans = spans;
     const auto track = geometry::make_track(kase.track);
     const models::CatenaryModel cat = models::build_catenary(kase.catenary, *track);
     const fem::FeSystem sys = fem::assemble(cat.fe);
@@ -274,12 +275,12 @@ void report_reduction(const std::string& file, std::initializer_list<double> cut
     const auto t0 = std::chrono::steady_clock::now();
     const fem::FactorisedSpd LA(A);
     const double t_factor = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
-    std::printf("%s: %d free DOFs, %d boundary (%.1f %%), dt %.3g ms; full effective matrix nnz %ld, LDLt factor nnz %ld "
-                "(%.3f s)\n", file.substr(file.rfind("examples/")).c_str(), sys.n, static_cast<int>(boundary.size()),
+    std::printf("%s (%d spans): %d free DOFs, %d boundary (%.1f %%), dt %.3g ms; full effective matrix nnz %ld, LDLt "
+                "factor nnz %ld (%.3f s)\n", file.substr(file.rfind("examples/")).c_str(), kase.catenary.spans, sys.n, static_cast<int>(boundary.size()),
                 100.0 * static_cast<double>(boundary.size()) / sys.n, 1e3 * dt, static_cast<long>(A.nonZeros()),
                 LA.factor_nonzeros(), t_factor);
     std::printf("cut-off Hz | components | largest DOFs | modes | reduced n | nnz A_r | nnz L_r | factor ratio | "
-                "reduction s | statics error\n");
+                "reduction CPU s | statics error\n");
     const fem::FactorisedSpd K(sys.K);
     Eigen::VectorXd d;
     K.solve(sys.f_const, d);
@@ -294,7 +295,7 @@ void report_reduction(const std::string& file, std::initializer_list<double> cut
         Kr.solve(cb.reduced().f_const, x);
         cb.expand(x, dr, &sys.f_const);
         const double err = (dr - d).cwiseAbs().maxCoeff() / d.cwiseAbs().maxCoeff();
-        std::printf("%10.0f | %10d | %12d | %5d | %9d | %7ld | %7ld | %12.3f | %11.3f | %.1e\n", cut, cb.components(),
+        std::printf("%10.0f | %10d | %12d | %5d | %9d | %7ld | %7ld | %12.3f | %15.3f | %.1e\n", cut, cb.components(),
                     cb.largest_component_dofs(), cb.modes(), cb.size(), static_cast<long>(Ar.nonZeros()),
                     LAr.factor_nonzeros(), static_cast<double>(LAr.factor_nonzeros()) / LA.factor_nonzeros(), cb.seconds(),
                     err);
@@ -313,6 +314,12 @@ void report_reduction(const std::string& file, std::initializer_list<double> cut
 TEST(CraigBampton, En50318AndBenchmarkReductionSizes) {
     report_reduction(kEn50318, {127.0, 169.0, 276.0});
     report_reduction(std::string(RAILCOSIM_SOURCE_DIR) + "/examples/benchmark/benchmark-300kmh.yaml", {127.0, 169.0, 276.0});
+}
+
+// A long line: EN 50318's catenary at 10, 20 and 40 spans, 169 Hz. The reduced size, its factor and
+// the reduction time grow in proportion to the length (components are local), as the full system's.
+TEST(CraigBampton, En50318ReductionGrowsInProportionToTheLineLength) {
+    for (int spans : {20, 40}) report_reduction(kEn50318, {169.0}, spans);
 }
 
 namespace {
