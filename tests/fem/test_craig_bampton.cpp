@@ -492,3 +492,165 @@ TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) { run_moving_load(1
 // The same with a force large enough that droppers go slack, their compensation iterated to
 // convergence in both solvers within each step.
 TEST(CraigBampton, MovingLoadOnEn50318WithSlackDroppers) { run_moving_load(400.0, true, {127.0, 169.0}); }
+
+namespace {
+// Contact-force statistics of a moving lumped pantograph on EN 50318, one solver.
+struct ContactStats { double mean = 0, sigma = 0, max = -1e300, min = 1e300, cpu = 0; long lost = 0; };
+
+void accumulate(ContactStats& s, const std::vector<double>& f) {
+    for (double v : f) { s.mean += v; s.max = std::max(s.max, v); s.min = std::min(s.min, v); s.lost += v <= 0.0; }
+    s.mean /= static_cast<double>(f.size());
+    for (double v : f) s.sigma += (v - s.mean) * (v - s.mean);
+    s.sigma = std::sqrt(s.sigma / static_cast<double>(f.size()));
+}
+}  // namespace
+
+// Stage 3 with a contact: a one-mass pantograph [A: a toy, not the EN 50318 pantograph model; m =
+// 10 kg, c = 50 N·s/m, static uplift 120 N, contact stiffness 50 kN/m, chosen only to excite the
+// catenary as a pantograph does] moving at 300 km/h over span 5 (0.6 s, 4 800 steps), contact by
+// penalty on the wire's height p0_z + d_z at the point, solved exactly in each step as the direct
+// solver's low-rank route does (base solve, the load's column A⁻¹ b, one scalar equation with the
+// pantograph's Newmark step). Reduced: the point's displacement from T's rows plus bᵀ R_s b·F in
+// series with the contact stiffness (the truncated modes' static flexibility). Droppers taut.
+TEST(CraigBampton, LumpedPantographContactForceStatisticsOnEn50318) {
+    Case kase = io::load_case(kEn50318);
+    const auto track = geometry::make_track(kase.track);
+    const models::CatenaryModel cat = models::build_catenary(kase.catenary, *track);
+    const fem::FeSystem sys = fem::assemble(cat.fe);
+    const double dt = models::time_step(kase), V = 300.0 / 3.6, duration = 0.6;
+    const double m_p = 10.0, c_p = 50.0, F0 = 120.0, k_c = 50e3, bdt2 = 0.25 * dt * dt, gdt = 0.5 * dt;
+    const int steps = static_cast<int>(std::lround(duration / dt));
+    const double x0 = cat.first_span_start_s + 4.0 * cat.span_length;
+    MovingLoad path;
+    for (int beam : cat.contact_wires.front().beams) {
+        const auto& b = cat.fe.beams[static_cast<std::size_t>(beam)];
+        if (path.node.empty()) { path.node.push_back(b.i); path.x.push_back(cat.fe.nodes[static_cast<std::size_t>(b.i)].p0_W.x()); }
+        path.node.push_back(b.j);
+        path.x.push_back(cat.fe.nodes[static_cast<std::size_t>(b.j)].p0_W.x());
+    }
+    struct Point { std::array<std::pair<int, double>, 2> b; double z0; };
+    auto point_at = [&](double t) {
+        const double s = x0 + V * t;
+        const int e = path.element_at(s);
+        const double xi = std::clamp((s - path.x[e]) / (path.x[e + 1] - path.x[e]), 0.0, 1.0);
+        const auto& n0 = cat.fe.nodes[static_cast<std::size_t>(path.node[e])].p0_W;
+        const auto& n1 = cat.fe.nodes[static_cast<std::size_t>(path.node[e + 1])].p0_W;
+        return Point{{std::pair{sys.free_dof(path.node[e], 2), 1.0 - xi}, std::pair{sys.free_dof(path.node[e + 1], 2), xi}},
+                     (1.0 - xi) * n0.z() + xi * n1.z()};
+    };
+    // The pantograph's step: z_p = P − Q F after its Newmark predictor (m a = F0 − F − c v).
+    struct Panto { double z = 0, v = 0, a = 0; };
+    auto contact = [&](const Panto& p, double h_base, double flex, double& F, Panto& next) {
+        const double zt = p.z + dt * p.v + 0.25 * dt * dt * p.a, vt = p.v + 0.5 * dt * p.a;  // β = 1/4, γ = 1/2
+        const double den = m_p + c_p * gdt;
+        const double P = zt + bdt2 * (F0 - c_p * vt) / den, Q = bdt2 / den;
+        F = std::max(0.0, k_c * (P - h_base) / (1.0 + k_c * (Q + flex)));
+        next.a = (F0 - F - c_p * vt) / den;
+        next.z = zt + bdt2 * next.a;
+        next.v = vt + gdt * next.a;
+    };
+
+    // Full system.
+    std::vector<double> f_full(static_cast<std::size_t>(steps));
+    ContactStats full;
+    {
+        const fem::FactorisedSpd K(sys.K);
+        fem::FeState s, trial;
+        s.resize(sys.n);
+        K.solve(sys.f_const, s.d);
+        trial = s;
+        fem::Newmark nm(sys, dt);
+        Eigen::VectorXd bvec = Eigen::VectorXd::Zero(sys.n), z, a_base;
+        const Point p0 = point_at(0.0);
+        Panto p{p0.z0 + p0.b[0].second * s.d[p0.b[0].first] + p0.b[1].second * s.d[p0.b[1].first] + F0 / k_c, 0, 0}, pn;
+        const std::clock_t c0 = std::clock();
+        for (int k = 0; k < steps; ++k) {
+            nm.predict(s);
+            nm.solve_base(trial);
+            const Point pt = point_at(nm.next_time());
+            for (const auto& [dof, w] : pt.b) bvec[dof] = w;
+            nm.apply_inverse(bvec, z);
+            for (const auto& [dof, w] : pt.b) bvec[dof] = 0.0;
+            double h = pt.z0, W = 0.0;
+            for (const auto& [dof, w] : pt.b) { h += w * trial.d[dof]; W += w * bdt2 * z[dof]; }
+            double F = 0.0;
+            contact(p, h, W, F, pn);
+            trial.a += F * z;
+            nm.complete(trial);
+            s = trial;
+            p = pn;
+            f_full[static_cast<std::size_t>(k)] = F;
+        }
+        full.cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+    }
+    accumulate(full, f_full);
+    std::printf("EN 50318, lumped pantograph %.0f N at 300 km/h, %d steps: full mean %.3f N, sigma %.3f, max %.3f, min %.3f, "
+                "%ld steps without contact, %.2f s CPU\n", F0, steps, full.mean, full.sigma, full.max, full.min, full.lost, full.cpu);
+    std::printf("cut-off Hz | with R_s | mean dev %% | sigma dev %% | max dev %% | min dev %% | CPU s | ratio\n");
+    const std::vector<int> boundary = fem::free_dofs_of_nodes(sys, fem::cms_boundary_nodes(cat.fe));
+    for (double cut : {127.0, 169.0}) {
+        fem::CmsOptions o;
+        o.cutoff_hz = cut;
+        const fem::CraigBampton cb(sys, boundary, o);
+        const fem::FeSystem& red = cb.reduced();
+        for (bool with_r : {true, false}) {
+            const fem::FactorisedSpd Kr(red.K);
+            fem::FeState s, trial;
+            s.resize(red.n);
+            Kr.solve(red.f_const, s.d);
+            trial = s;
+            fem::Newmark nm(red, dt);
+            Eigen::VectorXd bvec = Eigen::VectorXd::Zero(red.n), z, scratch = Eigen::VectorXd::Zero(sys.n);
+            // The start: the static state with the constant load's interior residual at the point.
+            Eigen::VectorXd d_start;
+            cb.expand(s.d, d_start, &sys.f_const);
+            Eigen::VectorXd d_plain;
+            cb.expand(s.d, d_plain);
+            const Eigen::VectorXd offset = d_start - d_plain;  // R f_const: constant in time
+            const Point p0 = point_at(0.0);
+            Panto p{p0.z0 + p0.b[0].second * d_start[p0.b[0].first] + p0.b[1].second * d_start[p0.b[1].first] + F0 / k_c, 0, 0}, pn;
+            std::vector<double> f_red(static_cast<std::size_t>(steps));
+            std::vector<std::pair<int, double>> br;
+            const std::clock_t c0 = std::clock();
+            for (int k = 0; k < steps; ++k) {
+                nm.predict(s);
+                nm.solve_base(trial);
+                const Point pt = point_at(nm.next_time());
+                br.clear();
+                cb.reduce_load(pt.b, br);
+                for (const auto& [j, v] : br) bvec[j] = v;
+                nm.apply_inverse(bvec, z);
+                double h = pt.z0, W = 0.0;
+                for (const auto& [j, v] : br) { h += v * trial.d[j]; W += v * bdt2 * z[j]; bvec[j] = 0.0; }
+                double flex = 0.0;
+                if (with_r) {
+                    cb.add_residual(pt.b, scratch);
+                    for (const auto& [dof, w] : pt.b) flex += w * scratch[dof];
+                    for (const auto& [dof, w] : pt.b)
+                        if (const int c = cb.component_of(dof); c >= 0)
+                            for (int i : cb.component_list()[static_cast<std::size_t>(c)].interior) scratch[i] = 0.0;
+                }
+                for (const auto& [dof, w] : pt.b) h += w * offset[dof];
+                double F = 0.0;
+                contact(p, h, W + flex, F, pn);
+                trial.a += F * z;
+                nm.complete(trial);
+                s = trial;
+                p = pn;
+                f_red[static_cast<std::size_t>(k)] = F;
+            }
+            ContactStats r;
+            r.cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+            accumulate(r, f_red);
+            auto pct = [](double a, double b) { return 100.0 * (a - b) / std::abs(b); };
+            std::printf("%10.0f | %8s | %10.3f | %11.3f | %9.3f | %9.3f | %5.2f | %.3f\n", cut, with_r ? "yes" : "no",
+                        pct(r.mean, full.mean), pct(r.sigma, full.sigma), pct(r.max, full.max), pct(r.min, full.min), r.cpu,
+                        r.cpu / full.cpu);
+            if (with_r) {
+                EXPECT_LT(std::abs(pct(r.mean, full.mean)), 1.0);
+                EXPECT_LT(std::abs(pct(r.sigma, full.sigma)), 1.0);
+                EXPECT_LT(r.cpu, full.cpu);
+            }
+        }
+    }
+}
