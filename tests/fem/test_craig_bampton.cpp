@@ -19,6 +19,8 @@
 #include "geometry/track_factory.hpp"
 #include "io/case_loader.hpp"
 #include "models/simulation.hpp"
+#include "post/filter.hpp"
+#include "post/statistics.hpp"
 
 using namespace railcosim;
 
@@ -494,14 +496,14 @@ TEST(CraigBampton, MovingLoadOnEn50318ThroughTheNewmarkStep) { run_moving_load(1
 TEST(CraigBampton, MovingLoadOnEn50318WithSlackDroppers) { run_moving_load(400.0, true, {127.0, 169.0}); }
 
 namespace {
-// Contact-force statistics of a moving lumped pantograph on EN 50318, one solver.
-struct ContactStats { double mean = 0, sigma = 0, max = -1e300, min = 1e300, cpu = 0; long lost = 0; };
-
-void accumulate(ContactStats& s, const std::vector<double>& f) {
-    for (double v : f) { s.mean += v; s.max = std::max(s.max, v); s.min = std::min(s.min, v); s.lost += v <= 0.0; }
-    s.mean /= static_cast<double>(f.size());
-    for (double v : f) s.sigma += (v - s.mean) * (v - s.mean);
-    s.sigma = std::sqrt(s.sigma / static_cast<double>(f.size()));
+// Contact-force statistics of a moving lumped pantograph: the EN 50318 quantities of the force
+// low-passed at 20 Hz (post::lowpass_zero_phase, order 4, as the analysis does), after the first
+// 0.1 s (the start's transient: the pantograph is switched on at t = 0).
+post::ContactForceStatistics stats_of(const std::vector<double>& raw, double dt) {
+    const std::vector<double> filtered = post::lowpass_zero_phase(raw, 1.0 / dt, 20.0, 4);
+    const auto skip = static_cast<std::ptrdiff_t>(std::lround(0.1 / dt));
+    return post::contact_force_statistics(std::vector<double>(filtered.begin() + skip, filtered.end()),
+                                          std::vector<double>(raw.begin() + skip, raw.end()));
 }
 }  // namespace
 
@@ -552,7 +554,7 @@ TEST(CraigBampton, LumpedPantographContactForceStatisticsOnEn50318) {
 
     // Full system.
     std::vector<double> f_full(static_cast<std::size_t>(steps));
-    ContactStats full;
+    double cpu_full = 0.0;
     {
         const fem::FactorisedSpd K(sys.K);
         fem::FeState s, trial;
@@ -581,12 +583,13 @@ TEST(CraigBampton, LumpedPantographContactForceStatisticsOnEn50318) {
             p = pn;
             f_full[static_cast<std::size_t>(k)] = F;
         }
-        full.cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+        cpu_full = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
     }
-    accumulate(full, f_full);
-    std::printf("EN 50318, lumped pantograph %.0f N at 300 km/h, %d steps: full mean %.3f N, sigma %.3f, max %.3f, min %.3f, "
-                "%ld steps without contact, %.2f s CPU\n", F0, steps, full.mean, full.sigma, full.max, full.min, full.lost, full.cpu);
-    std::printf("cut-off Hz | with R_s | mean dev %% | sigma dev %% | max dev %% | min dev %% | CPU s | ratio\n");
+    const post::ContactForceStatistics full = stats_of(f_full, dt);
+    std::printf("EN 50318, lumped pantograph %.0f N at 300 km/h, %d steps, 20 Hz: full Fm %.3f N, sigma %.3f, max %.3f, min "
+                "%.3f, Fm+3s %.3f, Fm-3s %.3f, loss %.2f %%, %.2f s CPU\n", F0, steps, full.mean_N, full.std_N, full.max_N,
+                full.min_N, full.stat_max_N, full.stat_min_N, full.loss_of_contact_percent, cpu_full);
+    std::printf("cut-off Hz | with R_s | deviation %%: Fm | sigma | max | min | Fm+3s | Fm-3s (of Fm) | CPU s | ratio\n");
     const std::vector<int> boundary = fem::free_dofs_of_nodes(sys, fem::cms_boundary_nodes(cat.fe));
     for (double cut : {127.0, 169.0}) {
         fem::CmsOptions o;
@@ -639,17 +642,19 @@ TEST(CraigBampton, LumpedPantographContactForceStatisticsOnEn50318) {
                 p = pn;
                 f_red[static_cast<std::size_t>(k)] = F;
             }
-            ContactStats r;
-            r.cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
-            accumulate(r, f_red);
+            const double cpu = static_cast<double>(std::clock() - c0) / CLOCKS_PER_SEC;
+            const post::ContactForceStatistics r = stats_of(f_red, dt);
             auto pct = [](double a, double b) { return 100.0 * (a - b) / std::abs(b); };
-            std::printf("%10.0f | %8s | %10.3f | %11.3f | %9.3f | %9.3f | %5.2f | %.3f\n", cut, with_r ? "yes" : "no",
-                        pct(r.mean, full.mean), pct(r.sigma, full.sigma), pct(r.max, full.max), pct(r.min, full.min), r.cpu,
-                        r.cpu / full.cpu);
+            const double dev[] = {pct(r.mean_N, full.mean_N), pct(r.std_N, full.std_N), pct(r.max_N, full.max_N),
+                                  pct(r.min_N, full.min_N), pct(r.stat_max_N, full.stat_max_N),
+                                  // Fm − 3σ is 2.3 N here: relative to Fm, the bound the project set for a
+                                  // statistic near zero (docs/modal-solver.md, the two-pantograph case).
+                                  100.0 * (r.stat_min_N - full.stat_min_N) / std::abs(full.mean_N)};
+            std::printf("%10.0f | %8s | %.3f | %.3f | %.3f | %.3f | %.3f | %.3f | %5.2f | %.3f\n", cut, with_r ? "yes" : "no",
+                        dev[0], dev[1], dev[2], dev[3], dev[4], dev[5], cpu, cpu / cpu_full);
             if (with_r) {
-                EXPECT_LT(std::abs(pct(r.mean, full.mean)), 1.0);
-                EXPECT_LT(std::abs(pct(r.sigma, full.sigma)), 1.0);
-                EXPECT_LT(r.cpu, full.cpu);
+                for (double d : dev) EXPECT_LT(std::abs(d), 1.0);  // the bar, every statistic
+                EXPECT_LT(cpu, cpu_full);
             }
         }
     }
