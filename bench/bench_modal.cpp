@@ -92,6 +92,10 @@ void BM_ModeWindows(benchmark::State& state) {
     o.spectra_restarted = state.range(1) != 0;
     o.threads = static_cast<int>(state.range(2));
     o.block_size = static_cast<int>(state.range(3));
+    // RAILCOSIM_BENCH_FULL_REORTH=1: every Lanczos vector re-orthogonalised against the whole basis
+    // (the method before 2026-12-25 "lanczos"), for the comparison in the same binary.
+    const char* full = std::getenv("RAILCOSIM_BENCH_FULL_REORTH");
+    o.full_reorthogonalisation = full && *full == '1';
     const app::Prepared prep = app::prepare(RAILCOSIM_SOURCE_DIR "/examples/en50318/300kmh.yaml");
     const fem::FeSystem sys = fem::assemble(prep.catenary.fe);
     for (auto _ : state) {
@@ -106,6 +110,7 @@ void BM_ModeWindows(benchmark::State& state) {
         state.counters["sturm_cpu_s"] = b.sturm_seconds;
         state.counters["fallbacks"] = b.fallback_windows;
         state.counters["residual_retries"] = b.residual_retries;
+        state.counters["reorthogonalisations"] = static_cast<double>(b.reorthogonalisations);
         state.counters["peak_MB"] = peak_mb();
         if (const char* chk = std::getenv("RAILCOSIM_BENCH_MODE_CHECK"); chk && *chk == '1') {
             // |ΦᵀMΦ − I| and the worst residual (three dense n × m products: for the lower cut-offs)
@@ -117,11 +122,12 @@ void BM_ModeWindows(benchmark::State& state) {
         double load[3] = {0, 0, 0};
         getloadavg(load, 3);
         std::printf("\nmodes below %.1f Hz, %d modes per window, %s, block %d, %d thread(s): %d modes (highest %.3f Hz) in %d "
-                    "windows (%d by Spectra, %d residual retries, %d modes refined), %ld operations, %ld Sturm factorisations (%.1f s CPU), "
-                    "%.1f s wall, %.1f s CPU, peak %.0f MB, load average %.1f\n",
+                    "windows (%d by Spectra, %d residual retries, %d modes refined), %ld operations (%ld re-orthogonalised, %s), "
+                    "%ld Sturm factorisations (%.1f s CPU), %.1f s wall, %.1f s CPU, peak %.0f MB, load average %.1f\n",
                     o.cutoff_hz, o.window_modes, o.spectra_restarted ? "Spectra restarted (before)" : "unrestarted Lanczos",
                     o.block_size, b.threads, b.count(), b.highest_hz(), b.windows, b.fallback_windows, b.residual_retries,
-                    b.refined_modes, b.operations, b.sturm_factorisations, b.sturm_seconds, b.seconds, cpu, peak_mb(), load[0]);
+                    b.refined_modes, b.operations, b.reorthogonalisations, o.full_reorthogonalisation ? "full" : "partial",
+                    b.sturm_factorisations, b.sturm_seconds, b.seconds, cpu, peak_mb(), load[0]);
     }
 }
 
@@ -132,6 +138,8 @@ void BM_ModeWindows(benchmark::State& state) {
 BENCHMARK(BM_ModeWindows)
     ->Args({32, 1, 1, 1})
     ->Args({32, 0, 1, 1})
+    ->Args({48, 0, 1, 1})
+    ->Args({64, 0, 1, 1})
     ->Args({32, 0, 1, 2})
     ->Args({32, 0, 1, 3})
     ->Args({32, 0, 1, 4})
@@ -139,5 +147,6 @@ BENCHMARK(BM_ModeWindows)
     ->Args({48, 0, 1, 4})
     ->Args({64, 0, 1, 4})
     ->Args({32, 0, 2, 4})
+    ->Args({32, 0, 2, 1})
     ->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);
 BENCHMARK(BM_DirectAndModal)->Iterations(1)->UseManualTime()->Unit(benchmark::kSecond);

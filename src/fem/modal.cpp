@@ -12,6 +12,7 @@
 #include <cstdlib>
 #include <csignal>
 #include <exception>
+#include <limits>
 #include <numbers>
 #include <thread>
 #include <vector>
@@ -130,6 +131,7 @@ struct WindowModes {
     bool fallback = false;    // the Lanczos below did not converge in its steps: Spectra's restarted one did
     int residual_retries = 0; // times the window's Ritz values had converged but a mode's residual had not
     int refined = 0;          // modes refined by one residual-form inverse iteration
+    long reorthogonalisations = 0;  // Lanczos steps re-orthogonalised against the whole basis
 };
 
 // The stop flag polled by the windows: a SIGINT/SIGTERM (core/interrupt.hpp), or another worker's
@@ -164,6 +166,8 @@ struct LanczosWork {
     Eigen::MatrixXd W, Z, H;
     std::vector<double> solve_work;
     Eigen::VectorXd r, mr;
+    std::vector<double> om_prev, om_cur, om_next;  // partial re-orthogonalisation's estimates
+    Eigen::MatrixXd KY, MY;                        // K and M times the window's Ritz vectors
 };
 
 // M-orthonormalises the block W (Z = M W) in place: W = Q R with Qᵀ M Q = I, R upper
@@ -210,7 +214,7 @@ bool m_orthonormalise(Eigen::MatrixXd& W, Eigen::MatrixXd& Z, Eigen::MatrixXd& R
 // residual in the original problem passes (else the run goes on: more vectors refine them).
 // Returns false if that did not happen within max_vectors (the caller then uses Spectra).
 bool lanczos_window(const ShiftInvert& op, const SparseMatrix& K, const SparseMatrix& M, const Window& win, long k, double tol,
-                    int block, long max_vectors, LanczosWork& ws, const StopPoll& poll, WindowModes& out) {
+                    int block, bool partial, long max_vectors, LanczosWork& ws, const StopPoll& poll, WindowModes& out) {
     const Eigen::Index n = M.rows();
     const Eigen::Index b = block;
     const double sigma = 0.5 * (win.lo + win.hi);
@@ -236,6 +240,16 @@ bool lanczos_window(const ShiftInvert& op, const SparseMatrix& K, const SparseMa
     ws.Q.leftCols(b) = ws.W;
     ws.P.leftCols(b) = ws.Z;
     Eigen::SelfAdjointEigenSolver<Eigen::MatrixXd> tri;
+    // The ω-recurrence's rows j − 1, j and j + 1 (partial re-orthogonalisation, b = 1), ‖T‖ so far.
+    ws.om_prev.assign(static_cast<std::size_t>(cols + 1), 0.0);
+    ws.om_cur.assign(static_cast<std::size_t>(cols + 1), 0.0);
+    ws.om_next.assign(static_cast<std::size_t>(cols + 1), 0.0);
+    std::vector<double>& om_prev = ws.om_prev;
+    std::vector<double>& om_cur = ws.om_cur;
+    std::vector<double>& om_next = ws.om_next;
+    om_cur[0] = 1.0;
+    bool force_next = false;
+    double t_norm = 0.0, asymmetry = 0.0;  // ‖T‖ so far; the applied A's largest measured asymmetry
     const long check_every = std::max<long>(1, 8 / b);
     for (long j = 0; j < max_blocks; ++j) {
         if (j % std::max<long>(1, 16 / b) == 0) poll();
@@ -245,20 +259,79 @@ bool lanczos_window(const ShiftInvert& op, const SparseMatrix& K, const SparseMa
         Aj.noalias() = ws.P.middleCols(at, b).transpose() * ws.W;
         ws.W.noalias() -= ws.Q.middleCols(at, b) * Aj;
         if (j > 0) ws.W.noalias() -= ws.Q.middleCols(at - b, b) * Rprev.transpose();
-        // Full re-orthogonalisation in the M inner product: H = Qᵀ M W = Pᵀ W, W ← W − Q H; a
-        // second pass if the first removed more than a tenth of a column (its M norm before: ‖h‖²
-        // plus after, by Pythagoras).
-        for (int pass = 0; pass < 2; ++pass) {
-            ws.H.noalias() = ws.P.leftCols(steps).transpose() * ws.W;
-            ws.W.noalias() -= ws.Q.leftCols(steps) * ws.H;
-            Aj += ws.H.bottomRows(b);
-            ws.Z.noalias() = M * ws.W;
-            bool again = false;
-            for (Eigen::Index c = 0; c < b; ++c) {
-                const double h2 = ws.H.col(c).squaredNorm(), after = ws.W.col(c).dot(ws.Z.col(c));
-                again = again || h2 > 0.01 * (after + h2);
+        // Re-orthogonalisation in the M inner product against every vector so far: H = Qᵀ M W =
+        // Pᵀ W, W ← W − Q H; a second pass if the first removed more than a tenth of a column (its M
+        // norm before: ‖h‖² plus after, by Pythagoras). Every step with blocks; with b = 1 only when
+        // the ω-recurrence below says the basis needs it (partial re-orthogonalisation).
+        auto reorthogonalise = [&]() {
+            for (int pass = 0; pass < 2; ++pass) {
+                ws.H.noalias() = ws.P.leftCols(steps).transpose() * ws.W;
+                ws.W.noalias() -= ws.Q.leftCols(steps) * ws.H;
+                Aj += ws.H.bottomRows(b);
+                ws.Z.noalias() = M * ws.W;
+                bool again = false;
+                for (Eigen::Index c = 0; c < b; ++c) {
+                    const double h2 = ws.H.col(c).squaredNorm(), after = ws.W.col(c).dot(ws.Z.col(c));
+                    again = again || h2 > 0.01 * (after + h2);
+                }
+                if (!again) break;
             }
-            if (!again) break;
+            ++out.reorthogonalisations;
+        };
+        if (b == 1 && partial) {
+            // Partial re-orthogonalisation (Simon, The Lanczos algorithm with partial
+            // reorthogonalization, Math. Comp. 42, 1984): ω_{j+1,k} = q_{j+1}ᵀ M q_k is estimated by
+            // the recurrence that the Lanczos relation gives it (Simon's eq. (3.3); Parlett §13.8),
+            // β_{j+1} ω_{j+1,k} = β_{k+1} ω_{j,k+1} + (α_k − α_j) ω_{j,k} + β_k ω_{j,k−1} − β_j ω_{j−1,k},
+            // plus a rounding term ε·0.3·(β_{k+1} + β_{j+1}) (Simon's, given here the sign of the sum
+            // rather than a random one: deterministic, and the estimate only grows), ω_{j+1,j} =
+            // ψ = ε √n ‖T‖ / β_{j+1}. The recurrence rests on A being M-self-adjoint; the applied A is
+            // not quite (the LDLᵀ of the indefinite K − σM without pivoting is not backward stable,
+            // its solve's error is far above ε), and that asymmetry drives the loss of orthogonality:
+            // it is measured at every step as q_{j−1}ᵀ M (A q_j) − β_j (zero for a self-adjoint A;
+            // the local pass below computes it) and its largest value so far replaces the rounding
+            // term when larger (with ε alone the estimate fell short: 5 of 41 windows on EN 50318
+            // below 30 Hz lost orthogonality, found ghost copies and went to Spectra). The new vector is re-orthogonalised against the whole basis when
+            // max_k |ω_{j+1,k}| > √ε, and so is the next one (q_j, which built it, had lost as much);
+            // the estimates are then reset to 1.5 ε. Semi-orthogonality (|ω| ≤ √ε) keeps T the
+            // projection of A on span(Q) to working precision (Simon, Theorem 4; Parlett & Scott 1979
+            // for the selective variant), so the Ritz values are those of full re-orthogonalisation;
+            // the window's Ritz vectors are M-orthonormalised by a Rayleigh–Ritz step below.
+            // First a local pass against q_j and q_{j−1} (two dot products): the three-term
+            // recurrence leaves them ε‖A‖/β from w, the level the recurrence assumes.
+            const Eigen::Index from = std::max<Eigen::Index>(0, at - 1), cnt = at + 1 - from;
+            ws.H.noalias() = ws.P.middleCols(from, cnt).transpose() * ws.W;
+            ws.W.noalias() -= ws.Q.middleCols(from, cnt) * ws.H;
+            Aj += ws.H.bottomRows(1);
+            for (Eigen::Index r = 0; r < cnt; ++r) asymmetry = std::max(asymmetry, std::abs(ws.H(r, 0)));
+            ws.Z.noalias() = M * ws.W;
+            const double beta_next = std::sqrt(std::max(ws.W.col(0).dot(ws.Z.col(0)), 0.0));
+            constexpr double eps = std::numeric_limits<double>::epsilon();
+            const double alpha_j = Aj(0, 0);
+            const auto beta = [&](Eigen::Index k) { return k == 0 ? 0.0 : (k == at + 1 ? beta_next : ws.T(k, k - 1)); };
+            t_norm = std::max(t_norm, std::abs(alpha_j) + beta(at) + beta_next);
+            double worst = 0.0;
+            if (beta_next > 0.0) {
+                for (Eigen::Index k = 0; k < at; ++k) {
+                    double t = beta(k + 1) * om_cur[k + 1] + (ws.T(k, k) - alpha_j) * om_cur[k] - beta(at) * om_prev[k];
+                    if (k > 0) t += beta(k) * om_cur[k - 1];
+                    t += std::copysign(std::max(eps * 0.3 * (beta(k + 1) + beta_next), asymmetry), t);
+                    om_next[k] = t / beta_next;
+                    worst = std::max(worst, std::abs(om_next[k]));
+                }
+                om_next[at] = eps * std::sqrt(static_cast<double>(n)) * t_norm / beta_next;
+                worst = std::max(worst, om_next[at]);
+            }
+            om_next[at + 1] = 1.0;
+            if (force_next || worst > std::sqrt(eps)) {
+                reorthogonalise();
+                for (Eigen::Index k = 0; k <= at; ++k) om_next[k] = 1.5 * eps;
+                force_next = !force_next;
+            }
+            std::swap(om_prev, om_cur);
+            std::swap(om_cur, om_next);
+        } else {
+            reorthogonalise();
         }
         ws.T.block(at, at, b, b) = 0.5 * (Aj + Aj.transpose());
         // W = Q_{j+1} R; a breakdown (W rank deficient: an invariant subspace without the window's
@@ -307,6 +380,23 @@ bool lanczos_window(const ShiftInvert& op, const SparseMatrix& K, const SparseMa
                     out.lambda[c] = sigma + 1.0 / theta[i];
                 }
                 out.vectors.noalias() = ws.Q.leftCols(steps + b) * Sx;
+                if (b == 1 && partial) {
+                    // With a semi-orthogonal basis (|ω| ≤ √ε) the Ritz vectors Q s are M-orthogonal
+                    // only to about √ε: a Rayleigh–Ritz step on their span in the original problem
+                    // (Yᵀ K Y c = λ Yᵀ M Y c, count × count) makes them M-orthonormal to rounding
+                    // and gives λ as their Rayleigh quotients. Two sparse products and three thin
+                    // GEMMs per window.
+                    ws.KY.noalias() = K * out.vectors;
+                    ws.MY.noalias() = M * out.vectors;
+                    Eigen::MatrixXd G = out.vectors.transpose() * ws.MY, Hk = out.vectors.transpose() * ws.KY;
+                    G = 0.5 * (G + G.transpose()).eval();
+                    Hk = 0.5 * (Hk + Hk.transpose()).eval();
+                    Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> rr(Hk, G);
+                    if (rr.info() != Eigen::Success) return false;
+                    ws.KY = out.vectors * rr.eigenvectors();
+                    out.vectors.swap(ws.KY);
+                    out.lambda = rr.eigenvalues();
+                }
                 // Each mode's residual in the original problem, ‖Kφ − λMφ‖/‖Kφ‖, must be ≤ 1e-8 (a
                 // converged θ did not always give a good φ: one mode at 1.4e-6 on EN 50318 below
                 // 60 Hz with the first stopping rule). Above it, one refinement in residual form:
@@ -477,6 +567,7 @@ ModalBasis compute_modes(const FeSystem& sys, const ModalOptions& o) {
     std::vector<long> offset(windows.size() + 1, 0), operations(windows.size(), 0);
     std::vector<char> fallback(windows.size(), 0);
     std::vector<int> retries(windows.size(), 0), refined(windows.size(), 0);
+    std::vector<long> reorthogonalised(windows.size(), 0);
     for (std::size_t k = 0; k < windows.size(); ++k) offset[k + 1] = offset[k] + windows[k].count;
     RAILCOSIM_CHECK(offset.back() == total, "modes: windows do not cover the band");
     std::atomic<std::size_t> next{0};
@@ -496,8 +587,10 @@ ModalBasis compute_modes(const FeSystem& sys, const ModalOptions& o) {
                 f.fallback = false;
                 f.residual_retries = 0;
                 f.refined = 0;
+                f.reorthogonalisations = 0;
                 if (!(!o.spectra_restarted &&
-                      lanczos_window(wop, sys.K, sys.M, w, static_cast<long>(k), o.tolerance, o.block_size, max_vectors, ws, poll, f)) &&
+                      lanczos_window(wop, sys.K, sys.M, w, static_cast<long>(k), o.tolerance, o.block_size,
+                                     !o.full_reorthogonalisation, max_vectors, ws, poll, f)) &&
                     !spectra_window(wop, sys.M, w, o.tolerance, f))
                     throw NumericalError(fmt::format(
                         "modes: the window {:.3f}–{:.3f} Hz did not give its {} modes (Sturm count); Lanczos did not converge",
@@ -513,6 +606,7 @@ ModalBasis compute_modes(const FeSystem& sys, const ModalOptions& o) {
                 fallback[k] = f.fallback ? 1 : 0;
                 retries[k] = f.residual_retries;
                 refined[k] = f.refined;
+                reorthogonalised[k] = f.reorthogonalisations;
             }
         } catch (...) {
             errors[static_cast<std::size_t>(t)] = std::current_exception();
@@ -539,6 +633,7 @@ ModalBasis compute_modes(const FeSystem& sys, const ModalOptions& o) {
         basis.fallback_windows += fallback[k];
         basis.residual_retries += retries[k];
         basis.refined_modes += refined[k];
+        basis.reorthogonalisations += reorthogonalised[k];
     }
     basis.windows = static_cast<int>(windows.size());
     const long filled = offset.back();

@@ -44,14 +44,21 @@ struct ModalOptions {
     // load 11) block 4 took 4497 operator products and 15.0 s of CPU, block 1 2698 and 9.2 s: the
     // block Krylov space needs more vectors per converged mode than the cheaper passes save.
     int block_size = 1;
+    // Re-orthogonalise every Lanczos vector against the whole basis (the method before
+    // 2026-12-25 "lanczos"); false: only when Simon's ω-recurrence estimates that the basis's loss
+    // of orthogonality exceeds √ε (partial re-orthogonalisation, single-vector Lanczos only; the
+    // blocks always re-orthogonalise fully). Part of the cache key.
+    bool full_reorthogonalisation = false;
 };
 
 // The method's version, part of the mode cache's key: a change that moves the modes' last bits
 // must change it, so that a run is the same whether its modes come from the cache or not.
 // 1: Spectra's restarted Lanczos in every window; 2 (2026-12-25): one unrestarted Lanczos per window;
 // 3 (2026-12-25, later): the Lanczos in blocks (ModalOptions::block_size), a mode whose residual
-// fails refined by one residual-form inverse iteration (modal.cpp), the start vectors' seeds mixed.
-inline constexpr int kModesMethodVersion = 3;
+// fails refined by one residual-form inverse iteration (modal.cpp), the start vectors' seeds mixed;
+// 4 (2026-12-25, "lanczos"): partial re-orthogonalisation (ModalOptions::full_reorthogonalisation)
+// and a Rayleigh–Ritz step on each window's Ritz vectors.
+inline constexpr int kModesMethodVersion = 4;
 
 struct ModalBasis {
     Eigen::VectorXd omega_rad_s;  // ascending
@@ -68,6 +75,7 @@ struct ModalBasis {
     int fallback_windows = 0;     // windows that needed Spectra's restarted Lanczos (modal.cpp)
     int residual_retries = 0;     // times a window's Ritz values had converged but not every mode's residual
     int refined_modes = 0;        // modes refined by a residual-form inverse iteration (modal.cpp)
+    long reorthogonalisations = 0; // Lanczos steps re-orthogonalised against the whole basis (all of them when full)
     int threads = 1;
     int count() const { return static_cast<int>(omega_rad_s.size()); }
     double highest_hz() const;

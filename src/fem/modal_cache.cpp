@@ -168,6 +168,7 @@ std::uint64_t key_for(const char (&magic)[8], const FeSystem& sys, const ModalOp
     f.add(kModesMethodVersion);  // so does the method (fem/modal.hpp): a file of another method is never found
     f.add(o.spectra_restarted);
     f.add(o.block_size);
+    f.add(o.full_reorthogonalisation);
     return f.h;
 }
 

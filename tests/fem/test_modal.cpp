@@ -112,6 +112,42 @@ TEST(Modal, TwoThreadsGiveTheSameModesBitForBitAndSpectrasModesToTheTolerance) {
     EXPECT_LT(dphi1, 1e-8);
 }
 
+// Partial re-orthogonalisation (the default since 2026-12-25 "lanczos": a Lanczos vector is
+// re-orthogonalised only when Simon's ω-recurrence estimates a loss of orthogonality above √ε)
+// against the full one on the small catenary: the same frequencies and mode shapes to the
+// tolerance, M-orthonormal as tightly (the windows' Rayleigh–Ritz step), and fewer steps
+// re-orthogonalised than taken (all of them with the full one).
+TEST(Modal, PartialReorthogonalisationGivesTheFullOnesModes) {
+    Case kase;
+    const models::CatenaryModel cat = small_catenary(kase);
+    const fem::FeSystem sys = fem::assemble(cat.fe);
+    fem::ModalOptions o;
+    o.cutoff_hz = 60.0;
+    o.window_modes = 16;
+    const fem::ModalBasis partial = fem::compute_modes(sys, o);
+    o.full_reorthogonalisation = true;
+    const fem::ModalBasis full = fem::compute_modes(sys, o);
+    ASSERT_EQ(partial.count(), full.count());
+    double dw = 0.0, dphi = 0.0;
+    for (int i = 0; i < full.count(); ++i) {
+        dw = std::max(dw, std::abs(partial.omega_rad_s[i] - full.omega_rad_s[i]) / full.omega_rad_s[i]);
+        const Eigen::VectorXd a = partial.phit.row(i).transpose(), b = full.phit.row(i).transpose();
+        dphi = std::max(dphi, 1.0 - std::abs(a.dot(sys.M * b)));
+    }
+    const fem::ModalCheck cp = fem::check_modes(sys, partial), cf = fem::check_modes(sys, full);
+    std::printf("%d modes in %d windows: partial re-orthogonalisation %ld of %ld steps (full %ld of %ld); max relative "
+                "frequency difference %.2e, max 1 - |phi^T M phi_full| %.2e; |PhiT M Phi - I| %.2e (full %.2e), "
+                "residual %.2e (full %.2e)\n", full.count(), full.windows, partial.reorthogonalisations, partial.operations,
+                full.reorthogonalisations, full.operations, dw, dphi, cp.orthonormality, cf.orthonormality, cp.residual,
+                cf.residual);
+    EXPECT_EQ(partial.fallback_windows, 0);
+    EXPECT_LT(partial.reorthogonalisations, full.reorthogonalisations);
+    EXPECT_LT(dw, 1e-10);
+    EXPECT_LT(dphi, 1e-8);
+    EXPECT_LT(cp.orthonormality, 1e-10);
+    EXPECT_LT(cp.residual, 2e-9);
+}
+
 // The EN 50318 catenary at its default mesh: modes to 60 Hz, timed.
 TEST(ModalLong, En50318CatenaryModesAreMOrthonormalWithSmallResiduals) {
     app::Prepared prep = app::prepare(kEn50318);
