@@ -92,10 +92,10 @@ void BM_ModeWindows(benchmark::State& state) {
     o.spectra_restarted = state.range(1) != 0;
     o.threads = static_cast<int>(state.range(2));
     o.block_size = static_cast<int>(state.range(3));
-    // RAILCOSIM_BENCH_FULL_REORTH=1: every Lanczos vector re-orthogonalised against the whole basis
-    // (the method before 2026-12-25 "lanczos"), for the comparison in the same binary.
-    const char* full = std::getenv("RAILCOSIM_BENCH_FULL_REORTH");
-    o.full_reorthogonalisation = full && *full == '1';
+    // RAILCOSIM_BENCH_PARTIAL_REORTH=1: partial re-orthogonalisation (ModalOptions::
+    // full_reorthogonalisation = false, 2026-12-25 "lanczos"), against the default in the same binary.
+    const char* partial = std::getenv("RAILCOSIM_BENCH_PARTIAL_REORTH");
+    o.full_reorthogonalisation = !(partial && *partial == '1');
     const app::Prepared prep = app::prepare(RAILCOSIM_SOURCE_DIR "/examples/en50318/300kmh.yaml");
     const fem::FeSystem sys = fem::assemble(prep.catenary.fe);
     for (auto _ : state) {

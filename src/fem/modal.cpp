@@ -292,11 +292,15 @@ bool lanczos_window(const ShiftInvert& op, const SparseMatrix& K, const SparseMa
             // the local pass below computes it) and its largest value so far replaces the rounding
             // term when larger (with ε alone the estimate fell short: 5 of 41 windows on EN 50318
             // below 30 Hz lost orthogonality, found ghost copies and went to Spectra). The new vector is re-orthogonalised against the whole basis when
-            // max_k |ω_{j+1,k}| > √ε, and so is the next one (q_j, which built it, had lost as much);
+            // max_k |ω_{j+1,k}| > η, and so is the next one (q_j, which built it, had lost as much);
             // the estimates are then reset to 1.5 ε. Semi-orthogonality (|ω| ≤ √ε) keeps T the
             // projection of A on span(Q) to working precision (Simon, Theorem 4; Parlett & Scott 1979
-            // for the selective variant), so the Ritz values are those of full re-orthogonalisation;
-            // the window's Ritz vectors are M-orthonormalised by a Rayleigh–Ritz step below.
+            // for the selective variant), so the Ritz values are those of full re-orthogonalisation,
+            // but not the modes' residuals in the original problem, which K amplifies: on the small
+            // catenary of tests/fem/test_modal.cpp η = √ε gave 3.7e-9 (full: 4.1e-10), η = 1e-10
+            // 2.8e-9, η = ε^(3/4) 9.4e-10 with 991 of 1592 steps re-orthogonalised; hence ε^(3/4).
+            // The window's Ritz vectors are M-orthonormalised by a Rayleigh–Ritz step below
+            // (without it |ΦᵀMΦ − I| was 8.4e-9 there).
             // First a local pass against q_j and q_{j−1} (two dot products): the three-term
             // recurrence leaves them ε‖A‖/β from w, the level the recurrence assumes.
             const Eigen::Index from = std::max<Eigen::Index>(0, at - 1), cnt = at + 1 - from;
@@ -308,6 +312,7 @@ bool lanczos_window(const ShiftInvert& op, const SparseMatrix& K, const SparseMa
             const double beta_next = std::sqrt(std::max(ws.W.col(0).dot(ws.Z.col(0)), 0.0));
             constexpr double eps = std::numeric_limits<double>::epsilon();
             const double alpha_j = Aj(0, 0);
+            const double eta = std::pow(eps, 0.75);  // the threshold: ε^(3/4), not Simon's √ε (below)
             const auto beta = [&](Eigen::Index k) { return k == 0 ? 0.0 : (k == at + 1 ? beta_next : ws.T(k, k - 1)); };
             t_norm = std::max(t_norm, std::abs(alpha_j) + beta(at) + beta_next);
             double worst = 0.0;
@@ -323,7 +328,7 @@ bool lanczos_window(const ShiftInvert& op, const SparseMatrix& K, const SparseMa
                 worst = std::max(worst, om_next[at]);
             }
             om_next[at + 1] = 1.0;
-            if (force_next || worst > std::sqrt(eps)) {
+            if (force_next || worst > eta) {
                 reorthogonalise();
                 for (Eigen::Index k = 0; k <= at; ++k) om_next[k] = 1.5 * eps;
                 force_next = !force_next;

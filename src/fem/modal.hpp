@@ -44,21 +44,23 @@ struct ModalOptions {
     // load 11) block 4 took 4497 operator products and 15.0 s of CPU, block 1 2698 and 9.2 s: the
     // block Krylov space needs more vectors per converged mode than the cheaper passes save.
     int block_size = 1;
-    // Re-orthogonalise every Lanczos vector against the whole basis (the method before
-    // 2026-12-25 "lanczos"); false: only when Simon's ω-recurrence estimates that the basis's loss
-    // of orthogonality exceeds √ε (partial re-orthogonalisation, single-vector Lanczos only; the
-    // blocks always re-orthogonalise fully). Part of the cache key.
-    bool full_reorthogonalisation = false;
+    // Re-orthogonalise every Lanczos vector against the whole basis (the default); false: only
+    // when Simon's ω-recurrence estimates that the basis's loss of orthogonality exceeds ε^(3/4)
+    // (partial re-orthogonalisation, single-vector Lanczos only; the blocks always re-orthogonalise
+    // fully), with a Rayleigh–Ritz step per window (modal.cpp). Not the default: on EN 50318 at
+    // 169 Hz it re-orthogonalised 42 % of the steps even at √ε and saved 4 % of the CPU time
+    // (53.6 s against 55.6 s, docs/modal-solver.md "lanczos"). Part of the cache key.
+    bool full_reorthogonalisation = true;
 };
 
 // The method's version, part of the mode cache's key: a change that moves the modes' last bits
 // must change it, so that a run is the same whether its modes come from the cache or not.
 // 1: Spectra's restarted Lanczos in every window; 2 (2026-12-25): one unrestarted Lanczos per window;
 // 3 (2026-12-25, later): the Lanczos in blocks (ModalOptions::block_size), a mode whose residual
-// fails refined by one residual-form inverse iteration (modal.cpp), the start vectors' seeds mixed;
-// 4 (2026-12-25, "lanczos"): partial re-orthogonalisation (ModalOptions::full_reorthogonalisation)
-// and a Rayleigh–Ritz step on each window's Ritz vectors.
-inline constexpr int kModesMethodVersion = 4;
+// fails refined by one residual-form inverse iteration (modal.cpp), the start vectors' seeds mixed.
+// (ModalOptions::full_reorthogonalisation = false, partial re-orthogonalisation, 2026-12-25
+// "lanczos", has its own key through that option; the default's modes are those of version 3.)
+inline constexpr int kModesMethodVersion = 3;
 
 struct ModalBasis {
     Eigen::VectorXd omega_rad_s;  // ascending

@@ -112,11 +112,13 @@ TEST(Modal, TwoThreadsGiveTheSameModesBitForBitAndSpectrasModesToTheTolerance) {
     EXPECT_LT(dphi1, 1e-8);
 }
 
-// Partial re-orthogonalisation (the default since 2026-12-25 "lanczos": a Lanczos vector is
-// re-orthogonalised only when Simon's ω-recurrence estimates a loss of orthogonality above √ε)
-// against the full one on the small catenary: the same frequencies and mode shapes to the
-// tolerance, M-orthonormal as tightly (the windows' Rayleigh–Ritz step), and fewer steps
-// re-orthogonalised than taken (all of them with the full one).
+// Partial re-orthogonalisation (the option ModalOptions::full_reorthogonalisation = false, 2026-12-25
+// "lanczos": a Lanczos vector is re-orthogonalised only when Simon's ω-recurrence estimates a loss
+// of orthogonality above ε^(3/4)) against the full one (the default) on the small catenary: the same
+// frequencies and mode shapes to the tolerance, M-orthonormal as tightly (the windows' Rayleigh–Ritz
+// step), the residual bound of the dense test above, and fewer steps re-orthogonalised than taken
+// (all of them with the full one). Measured 2026-12-25: 987 of 1592 steps, 2.17e-12 in frequency,
+// 1 − |φᵀMφ_full| 8.9e-16, |ΦᵀMΦ − I| 7.15e-13, residual 9.43e-10 (full 4.10e-10).
 TEST(Modal, PartialReorthogonalisationGivesTheFullOnesModes) {
     Case kase;
     const models::CatenaryModel cat = small_catenary(kase);
@@ -124,6 +126,7 @@ TEST(Modal, PartialReorthogonalisationGivesTheFullOnesModes) {
     fem::ModalOptions o;
     o.cutoff_hz = 60.0;
     o.window_modes = 16;
+    o.full_reorthogonalisation = false;
     const fem::ModalBasis partial = fem::compute_modes(sys, o);
     o.full_reorthogonalisation = true;
     const fem::ModalBasis full = fem::compute_modes(sys, o);
