@@ -291,14 +291,14 @@ bool lanczos_window(const ShiftInvert& op, const SparseMatrix& K, const SparseMa
             // it is measured at every step as q_{j−1}ᵀ M (A q_j) − β_j (zero for a self-adjoint A;
             // the local pass below computes it) and its largest value so far replaces the rounding
             // term when larger (with ε alone the estimate fell short: 5 of 41 windows on EN 50318
-            // below 30 Hz lost orthogonality, found ghost copies and went to Spectra). The new vector is re-orthogonalised against the whole basis when
-            // max_k |ω_{j+1,k}| > η, and so is the next one (q_j, which built it, had lost as much);
+            // below 30 Hz lost orthogonality, found ghost copies and went to Spectra). The new vector
+            // is re-orthogonalised against the whole basis when max_k |ω_{j+1,k}| > η, and so is the next one (q_j, which built it, had lost as much);
             // the estimates are then reset to 1.5 ε. Semi-orthogonality (|ω| ≤ √ε) keeps T the
             // projection of A on span(Q) to working precision (Simon, Theorem 4; Parlett & Scott 1979
             // for the selective variant), so the Ritz values are those of full re-orthogonalisation,
             // but not the modes' residuals in the original problem, which K amplifies: on the small
             // catenary of tests/fem/test_modal.cpp η = √ε gave 3.7e-9 (full: 4.1e-10), η = 1e-10
-            // 2.8e-9, η = ε^(3/4) 9.4e-10 with 991 of 1592 steps re-orthogonalised; hence ε^(3/4).
+            // 2.8e-9, η = ε^(3/4) 9.4e-10 with 987 of 1592 steps re-orthogonalised; hence ε^(3/4).
             // The window's Ritz vectors are M-orthonormalised by a Rayleigh–Ritz step below
             // (without it |ΦᵀMΦ − I| was 8.4e-9 there).
             // First a local pass against q_j and q_{j−1} (two dot products): the three-term
