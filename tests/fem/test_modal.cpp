@@ -112,6 +112,45 @@ TEST(Modal, TwoThreadsGiveTheSameModesBitForBitAndSpectrasModesToTheTolerance) {
     EXPECT_LT(dphi1, 1e-8);
 }
 
+// Partial re-orthogonalisation (the option ModalOptions::full_reorthogonalisation = false, 2026-12-25
+// "lanczos": a Lanczos vector is re-orthogonalised only when Simon's ω-recurrence estimates a loss
+// of orthogonality above ε^(3/4)) against the full one (the default) on the small catenary: the same
+// frequencies and mode shapes to the tolerance, M-orthonormal as tightly (the windows' Rayleigh–Ritz
+// step), the residual bound of the dense test above, and fewer steps re-orthogonalised than taken
+// (all of them with the full one). Measured 2026-12-25: 987 of 1592 steps, 2.17e-12 in frequency,
+// 1 − |φᵀMφ_full| 8.9e-16, |ΦᵀMΦ − I| 7.15e-13, residual 9.43e-10 (full 4.10e-10).
+TEST(Modal, PartialReorthogonalisationGivesTheFullOnesModes) {
+    Case kase;
+    const models::CatenaryModel cat = small_catenary(kase);
+    const fem::FeSystem sys = fem::assemble(cat.fe);
+    fem::ModalOptions o;
+    o.cutoff_hz = 60.0;
+    o.window_modes = 16;
+    o.full_reorthogonalisation = false;
+    const fem::ModalBasis partial = fem::compute_modes(sys, o);
+    o.full_reorthogonalisation = true;
+    const fem::ModalBasis full = fem::compute_modes(sys, o);
+    ASSERT_EQ(partial.count(), full.count());
+    double dw = 0.0, dphi = 0.0;
+    for (int i = 0; i < full.count(); ++i) {
+        dw = std::max(dw, std::abs(partial.omega_rad_s[i] - full.omega_rad_s[i]) / full.omega_rad_s[i]);
+        const Eigen::VectorXd a = partial.phit.row(i).transpose(), b = full.phit.row(i).transpose();
+        dphi = std::max(dphi, 1.0 - std::abs(a.dot(sys.M * b)));
+    }
+    const fem::ModalCheck cp = fem::check_modes(sys, partial), cf = fem::check_modes(sys, full);
+    std::printf("%d modes in %d windows: partial re-orthogonalisation %ld of %ld steps (full %ld of %ld); max relative "
+                "frequency difference %.2e, max 1 - |phi^T M phi_full| %.2e; |PhiT M Phi - I| %.2e (full %.2e), "
+                "residual %.2e (full %.2e)\n", full.count(), full.windows, partial.reorthogonalisations, partial.operations,
+                full.reorthogonalisations, full.operations, dw, dphi, cp.orthonormality, cf.orthonormality, cp.residual,
+                cf.residual);
+    EXPECT_EQ(partial.fallback_windows, 0);
+    EXPECT_LT(partial.reorthogonalisations, full.reorthogonalisations);
+    EXPECT_LT(dw, 1e-10);
+    EXPECT_LT(dphi, 1e-8);
+    EXPECT_LT(cp.orthonormality, 1e-10);
+    EXPECT_LT(cp.residual, 2e-9);
+}
+
 // The EN 50318 catenary at its default mesh: modes to 60 Hz, timed.
 TEST(ModalLong, En50318CatenaryModesAreMOrthonormalWithSmallResiduals) {
     app::Prepared prep = app::prepare(kEn50318);
