@@ -2,6 +2,7 @@
 #include "app/vehicle_case.hpp"
 
 #include <fmt/format.h>
+#include <malloc.h>
 
 #include <algorithm>
 #include <cmath>
@@ -680,8 +681,34 @@ std::string vehicle_statistics_table(const io::VehicleSummary& s) {
 // ~2.7 MB of records (and as much again for the block's channel set): a bounded size, large
 // enough that a block's HDF5 writes (one chunk per dataset) cost little.
 constexpr std::size_t kStreamBlockOutputs = 1024;
+// A vehicle–track run's block [A]: 128 outputs (0.26 s at the 2 ms default, ~0.35 MB of records
+// for the §18.6 case's 331 channels, as much for the block's channel set) so that the stream's
+// fixed memory (its open datasets, ~3 MB of HDF5 structures, created with the first block) is
+// reached within the first metres and the run's peak does not step up with the blocks of a longer
+// run. A block's writes cost ~330 dataset appends, < 0.1 % of the run's CPU (docs/vehicle-track.md
+// "Memory").
+constexpr std::size_t kTrackStreamBlockOutputs = 128;
+
+namespace {
+
+// The allocator of a vehicle run (issue 18; docs/vehicle-track.md "Memory"): glibc's mmap threshold
+// held at 256 KiB [A] instead of its dynamic default, which rises to the size of every large block
+// freed (up to 32 MB) and then serves those from the heap. Measured on the §18.6 flexible case:
+// the moving track section's matrices and factor (0.3–1.1 MB each, rebuilt every 10 m) then left
+// the heap fragmented, 7 → 18 MB free in it after 160 m, RSS +0.1 MB per metre with the live heap
+// bounded. Above the threshold a block is mapped and returned to the system when freed. Only the
+// threshold: the results do not depend on where a block lives.
+void hold_the_mmap_threshold() { mallopt(M_MMAP_THRESHOLD, 256 * 1024); }
+
+// After a block is written: the heap's free pages (the block's channel set, HDF5's buffers)
+// returned to the system, so that RSS follows the live heap (malloc_trim(0) releases every free
+// page, not only the heap's top, glibc >= 2.8).
+void return_free_pages() { malloc_trim(0); }
+
+}  // namespace
 
 io::VehicleSummary run_vehicle_case(const std::string& case_path, const std::string& out_dir, const RunOptions& options) {
+    hold_the_mmap_threshold();  // before the assembly: its large temporaries are returned too
     io::ensure_output_directory(out_dir);
     const VehiclePrepared prep = [&] {
         const ImmediateStopSignals stop_now;  // nothing written yet: Ctrl-C ends the process at once
@@ -708,13 +735,17 @@ io::VehicleSummary run_vehicle_case(const std::string& case_path, const std::str
     // 18: the vehicle–track runs too, their track records with the vehicle's). Not streamed [A]:
     // --animation (its frames are taken from the records in memory).
     std::unique_ptr<VehicleStream> stream;
-    if (!options.animation) stream = std::make_unique<VehicleStream>(prep, out_dir, kStreamBlockOutputs);
+    if (!options.animation)
+        stream = std::make_unique<VehicleStream>(prep, out_dir, cosim ? kTrackStreamBlockOutputs : kStreamBlockOutputs);
     if (cosim) {
         models::VehicleTrackOptions to = vehicle_track_options(prep);
         to.progress = [&](double t, double total) { progress.update(t * sim.speed_mps, total * sim.speed_mps); };
         if (stream) {
-            to.block_outputs = kStreamBlockOutputs;
-            to.on_block = [&](models::VehicleTrackResult& b) { stream->on_block(b.records, &b); };
+            to.block_outputs = kTrackStreamBlockOutputs;
+            to.on_block = [&](models::VehicleTrackResult& b) {
+                stream->on_block(b.records, &b);
+                return_free_pages();
+            };
         }
         vt = transport == CosimMode::Processes
                  ? run_vehicle_track_processes(prep, to, case_path, options.overrides)
