@@ -21,15 +21,30 @@
 //                                   default); CPU per exchange from two runs of 0.02 s and 0.07 s
 //                                   (their difference over the difference of their exchanges: the
 //                                   start's static solves and factorisation cancel)
+//   BM_VehicleTrackMemoryFlat       peak RSS of a whole `railcosim run` (app::run_vehicle_case, the
+//                                   records streamed to results.h5) of the §18.6 flexible case
+//                                   (examples/vehicle-track/thesis-18-6-flexible.yaml) on straight
+//                                   track, 20 m and 100 m, each in a forked process (its ru_maxrss);
+//                                   counter MB_per_100m. Straight so that the moving section's matrices
+//                                   keep their density (on the case's curve they are denser:
+//                                   docs/vehicle-track.md "Memory"). ~30 s CPU.
 // The times include each run's start (the track's static solves and factorisation), except StepCost's.
 #include <benchmark/benchmark.h>
 
+#include <sys/resource.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
 #include <cmath>
+#include <cstdlib>
 #include <ctime>
+#include <filesystem>
 #include <map>
 #include <memory>
+#include <string>
 
 #include "../tests/models/test_track_data.hpp"
+#include "app/vehicle_case.hpp"
 #include "io/profile_reader.hpp"
 #include "io/vehicle_loader.hpp"
 #include "models/vehicle_run.hpp"
@@ -195,6 +210,51 @@ void BM_VehicleTrackStepCost(benchmark::State& state) {
     }
 }
 
+// Peak RSS (MB) of a forked process running the §18.6 flexible case on straight track over
+// `length_m`; -1 if the run failed. The child starts from the benchmark's memory, the same for
+// every length, so the difference of two lengths is the run's growth.
+double flexible_run_peak_rss_mb(double length_m) {
+    const std::string dir =
+        (std::filesystem::temp_directory_path() / ("railcosim_bench_vtmem_" + std::to_string(::getpid()))).string();
+    const pid_t pid = ::fork();
+    if (pid < 0) return -1.0;
+    if (pid == 0) {
+        int rc = 0;
+        try {
+            app::RunOptions o;
+            o.quiet = true;
+            o.report = false;
+            o.overrides = {"simulation.length=" + std::to_string(length_m) + " m", "analysis.window={ from: 25 m, to: 35 m }",
+                           "track.segments=[{ type: straight, length: 500 m }]"};
+            app::run_vehicle_case(RAILCOSIM_SOURCE_DIR "/examples/vehicle-track/thesis-18-6-flexible.yaml", dir, o);
+        } catch (...) {
+            rc = 1;
+        }
+        std::_Exit(rc);
+    }
+    int status = 0;
+    rusage ru{};
+    if (::wait4(pid, &status, 0, &ru) != pid || !WIFEXITED(status) || WEXITSTATUS(status) != 0) return -1.0;
+    std::error_code ec;
+    std::filesystem::remove_all(dir, ec);
+    return static_cast<double>(ru.ru_maxrss) / 1000.0;  // kB
+}
+
+void BM_VehicleTrackMemoryFlat(benchmark::State& state) {
+    double short_mb = -1.0, long_mb = -1.0;
+    for (auto _ : state) {
+        short_mb = flexible_run_peak_rss_mb(20.0);
+        long_mb = flexible_run_peak_rss_mb(100.0);
+    }
+    if (short_mb < 0.0 || long_mb < 0.0) {
+        state.SkipWithError("a run of the flexible case failed");
+        return;
+    }
+    state.counters["peak_rss_20m_MB"] = short_mb;
+    state.counters["peak_rss_100m_MB"] = long_mb;
+    state.counters["MB_per_100m"] = (long_mb - short_mb) / 80.0 * 100.0;
+}
+
 void BM_VehicleTrackRigidCosim(benchmark::State& state) { run_mode(state, models::VehicleTrackMode::RigidCosim); }
 void BM_VehicleTrackFlexible(benchmark::State& state) { run_mode(state, models::VehicleTrackMode::Flexible); }
 
@@ -204,6 +264,7 @@ BENCHMARK(BM_VehicleTrackRigidStandalone)->Iterations(1)->Unit(benchmark::kMilli
 BENCHMARK(BM_VehicleTrackRigidCosim)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VehicleTrackFlexible)->Iterations(1)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_VehicleTrackCostRatio)->Iterations(1)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_VehicleTrackMemoryFlat)->Iterations(1)->Unit(benchmark::kSecond);
 BENCHMARK(BM_VehicleTrackStepCost)
     ->ArgsProduct({{44, 88, 176}, {0, 1}})
     ->Iterations(1)
