@@ -24,8 +24,10 @@
 //   BM_VehicleTrackMemoryFlat       peak RSS of a whole `railcosim run` (app::run_vehicle_case, the
 //                                   records streamed to results.h5) of the §18.6 flexible case
 //                                   (examples/vehicle-track/thesis-18-6-flexible.yaml) on straight
-//                                   track, 20 m and 100 m, each in a forked process (its ru_maxrss);
-//                                   counter MB_per_100m. Straight so that the moving section's matrices
+//                                   track, 40 m and 120 m, each in a forked process (its ru_maxrss);
+//                                   counter MB_per_100m. From 40 m: the first ~30 m still raise the
+//                                   peak (the first sections clipped at the track's start, the
+//                                   stream's datasets opened), flat after. Straight so that the moving section's matrices
 //                                   keep their density (on the case's curve they are denser:
 //                                   docs/vehicle-track.md "Memory"). ~30 s CPU.
 // The times include each run's start (the track's static solves and factorisation), except StepCost's.
@@ -243,15 +245,15 @@ double flexible_run_peak_rss_mb(double length_m) {
 void BM_VehicleTrackMemoryFlat(benchmark::State& state) {
     double short_mb = -1.0, long_mb = -1.0;
     for (auto _ : state) {
-        short_mb = flexible_run_peak_rss_mb(20.0);
-        long_mb = flexible_run_peak_rss_mb(100.0);
+        short_mb = flexible_run_peak_rss_mb(40.0);
+        long_mb = flexible_run_peak_rss_mb(120.0);
     }
     if (short_mb < 0.0 || long_mb < 0.0) {
         state.SkipWithError("a run of the flexible case failed");
         return;
     }
-    state.counters["peak_rss_20m_MB"] = short_mb;
-    state.counters["peak_rss_100m_MB"] = long_mb;
+    state.counters["peak_rss_40m_MB"] = short_mb;
+    state.counters["peak_rss_120m_MB"] = long_mb;
     state.counters["MB_per_100m"] = (long_mb - short_mb) / 80.0 * 100.0;
 }
 

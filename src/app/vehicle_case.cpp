@@ -180,11 +180,29 @@ void build_vehicle_model(VehiclePrepared& p) {
     if (c.has_track_structure) prepare_track(p, pc);
 }
 
+// The allocator of a vehicle–track run (issue 18; docs/vehicle-track.md "What grew, measured"):
+// glibc's mmap threshold held at 256 KiB [A] instead of its dynamic default, which rises to the
+// size of every large block freed (up to 32 MB) and then serves those from the heap. Measured on the §18.6 flexible case:
+// the moving track section's matrices and factor (0.3–1.1 MB each, rebuilt every 10 m) then left
+// the heap fragmented, 7 → 18 MB free in it after 160 m, RSS +0.1 MB per metre with the live heap
+// bounded. Above the threshold a block is mapped and returned to the system when freed. Only the
+// threshold: the results do not depend on where a block lives. Not for the rigid-track runs, whose
+// memory is flat without it (issue 17; with it +0.16 MB at 0.4–5 km). Set by prepare_vehicle,
+// for the whole process (its other callers, tests and the co-simulation peer, too: harmless).
+void hold_the_mmap_threshold() { mallopt(M_MMAP_THRESHOLD, 256 * 1024); }
+
+// After a block is written: the heap's free pages (the block's channel set, HDF5's buffers)
+// returned to the system, so that RSS follows the live heap (malloc_trim(0) releases every free
+// page, not only the heap's top, glibc >= 2.8).
+void return_free_pages() { malloc_trim(0); }
+
 }  // namespace
 
 VehiclePrepared prepare_vehicle(const std::string& case_path, const std::vector<std::string>& overrides) {
     VehiclePrepared p;
     p.kase = io::load_vehicle_case(case_path, overrides);
+    // Before the track's assembly, so that its large temporaries are returned too.
+    if (p.kase.simulation.track_model != io::TrackModelOption::Rigid) hold_the_mmap_threshold();
     try {  // errors of the builders carry lines of the case as run: re-pointed at the file (--set)
         build_vehicle_model(p);
     } catch (const InputError& e) {
@@ -689,26 +707,8 @@ constexpr std::size_t kStreamBlockOutputs = 1024;
 // "Memory").
 constexpr std::size_t kTrackStreamBlockOutputs = 128;
 
-namespace {
-
-// The allocator of a vehicle run (issue 18; docs/vehicle-track.md "Memory"): glibc's mmap threshold
-// held at 256 KiB [A] instead of its dynamic default, which rises to the size of every large block
-// freed (up to 32 MB) and then serves those from the heap. Measured on the §18.6 flexible case:
-// the moving track section's matrices and factor (0.3–1.1 MB each, rebuilt every 10 m) then left
-// the heap fragmented, 7 → 18 MB free in it after 160 m, RSS +0.1 MB per metre with the live heap
-// bounded. Above the threshold a block is mapped and returned to the system when freed. Only the
-// threshold: the results do not depend on where a block lives.
-void hold_the_mmap_threshold() { mallopt(M_MMAP_THRESHOLD, 256 * 1024); }
-
-// After a block is written: the heap's free pages (the block's channel set, HDF5's buffers)
-// returned to the system, so that RSS follows the live heap (malloc_trim(0) releases every free
-// page, not only the heap's top, glibc >= 2.8).
-void return_free_pages() { malloc_trim(0); }
-
-}  // namespace
 
 io::VehicleSummary run_vehicle_case(const std::string& case_path, const std::string& out_dir, const RunOptions& options) {
-    hold_the_mmap_threshold();  // before the assembly: its large temporaries are returned too
     io::ensure_output_directory(out_dir);
     const VehiclePrepared prep = [&] {
         const ImmediateStopSignals stop_now;  // nothing written yet: Ctrl-C ends the process at once
