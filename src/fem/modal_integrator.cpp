@@ -40,40 +40,8 @@ double dot4(const double* a, const double* x, int m) {
     return s;
 }
 
-// The three sums of one row with the columns of x (m × 3, column-major): one load of the row
-// feeds d, v and a (two accumulators each).
-Eigen::Vector3d dot3(const double* a, const double* x, int m) {
-    const double *x0 = x, *x1 = x + m, *x2 = x + 2 * m;
-    int i = 0;
-    Eigen::Vector3d out = Eigen::Vector3d::Zero();
-#if defined(__SSE2__)
-    __m128d d0 = _mm_setzero_pd(), d1 = d0, v0 = d0, v1 = d0, c0 = d0, c1 = d0;
-    for (; i + 4 <= m; i += 4) {
-        const __m128d lo = _mm_loadu_pd(a + i), hi = _mm_loadu_pd(a + i + 2);
-        d0 = _mm_add_pd(d0, _mm_mul_pd(lo, _mm_loadu_pd(x0 + i)));
-        d1 = _mm_add_pd(d1, _mm_mul_pd(hi, _mm_loadu_pd(x0 + i + 2)));
-        v0 = _mm_add_pd(v0, _mm_mul_pd(lo, _mm_loadu_pd(x1 + i)));
-        v1 = _mm_add_pd(v1, _mm_mul_pd(hi, _mm_loadu_pd(x1 + i + 2)));
-        c0 = _mm_add_pd(c0, _mm_mul_pd(lo, _mm_loadu_pd(x2 + i)));
-        c1 = _mm_add_pd(c1, _mm_mul_pd(hi, _mm_loadu_pd(x2 + i + 2)));
-    }
-    double r[2];
-    _mm_storeu_pd(r, _mm_add_pd(d0, d1));
-    out[0] = r[0] + r[1];
-    _mm_storeu_pd(r, _mm_add_pd(v0, v1));
-    out[1] = r[0] + r[1];
-    _mm_storeu_pd(r, _mm_add_pd(c0, c1));
-    out[2] = r[0] + r[1];
-#endif
-    for (; i < m; ++i) {
-        out[0] += a[i] * x0[i];
-        out[1] += a[i] * x1[i];
-        out[2] += a[i] * x2[i];
-    }
-    return out;
-}
-
-// The first two of dot3's sums (d and v) with its accumulators and order: the same bits.
+// The two sums of one row with the columns of x (m × 2, column-major: d and v): one load of the
+// row feeds both (two accumulators each; the order of the former three-column sum, so the same bits).
 Eigen::Vector2d dot2(const double* a, const double* x, int m) {
     const double *x0 = x, *x1 = x + m;
     int i = 0;
