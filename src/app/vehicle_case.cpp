@@ -707,7 +707,6 @@ constexpr std::size_t kStreamBlockOutputs = 1024;
 // "Memory").
 constexpr std::size_t kTrackStreamBlockOutputs = 128;
 
-
 io::VehicleSummary run_vehicle_case(const std::string& case_path, const std::string& out_dir, const RunOptions& options) {
     io::ensure_output_directory(out_dir);
     const VehiclePrepared prep = [&] {

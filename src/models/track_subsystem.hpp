@@ -16,7 +16,9 @@
 // docs/vehicle-track.md "The track's step"). A full solve per iteration is the default.]
 //
 // Convergence: end_iteration returns the largest change of the trial displacement at the watched
-// DOFs since the previous iteration (the first iteration of a step: since the load-free a0 state).
+// DOFs since the previous iteration (the first iteration of a step: since the load-free a0 state;
+// with lazy_base, where a0 is not solved, since the trial the last commit left, the state committed
+// before the latest one; in motion that change is far above the tolerance).
 //
 // Moving active section (TrackStepping::active_margin_m > 0; docs/vehicle-track.md): only the DOFs
 // whose node lies within [s_lo − margin, s_hi + margin + hysteresis] are integrated, s_lo..s_hi the
