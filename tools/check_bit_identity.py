@@ -44,9 +44,13 @@ import numpy as np
 import yaml
 
 REPO = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
-# Not results: the wall clock, and the commit the binary was built from (two builds differ in it by design).
+# Not results: the wall clock, the process's peak memory, and the commit the binary was built from
+# (two builds differ in it by design).
 WALL_CLOCK = {"wall_s", "initialisation_s", "real_time_factor", "railcosim_commit",
-              "cpu_s", "cpu_per_simulated_s"}  # the CPU times of a vehicle run's `performance`
+              "cpu_s", "cpu_per_simulated_s",  # the CPU times of a vehicle run's `performance`
+              "peak_rss_MB",  # a catenary run's `performance`
+              # a modal run's `modal` timings
+              "compute_cpu_s", "compute_wall_s", "obtain_cpu_s", "obtain_wall_s", "setup_cpu_s", "setup_wall_s"}
 
 
 def metres(q):

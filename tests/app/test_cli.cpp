@@ -217,10 +217,11 @@ TEST(Cli, TwoRunsAreBitIdentical) {
     ASSERT_EQ(run_cli("run " + source("tests/app/short_case.yaml") + " -q -o " + a).status, 0);
     ASSERT_EQ(run_cli("run " + source("tests/app/short_case.yaml") + " -q -o " + b).status, 0);
     EXPECT_EQ(slurp(a + "/contact_force_reference.csv"), slurp(b + "/contact_force_reference.csv"));
-    // Every result is identical; only the wall-clock timings in "performance" may differ.
+    // Every result is identical; only the measurements of the run in "performance" (wall-clock
+    // timings, the process's peak memory) may differ.
     auto ja = nlohmann::json::parse(slurp(a + "/summary.json")), jb = nlohmann::json::parse(slurp(b + "/summary.json"));
     for (auto* j : {&ja, &jb})
-        for (const char* k : {"wall_s", "real_time_factor", "initialisation_s"}) (*j)["performance"].erase(k);
+        for (const char* k : {"wall_s", "real_time_factor", "initialisation_s", "peak_rss_MB"}) (*j)["performance"].erase(k);
     EXPECT_EQ(ja.dump(), jb.dump());
 }
 
