@@ -213,6 +213,11 @@ bool m_orthonormalise(Eigen::MatrixXd& W, Eigen::MatrixXd& Z, Eigen::MatrixXd& R
 // converged Ritz values λ = σ + 1/θ inside it are as many as its Sturm count and each mode's
 // residual in the original problem passes (else the run goes on: more vectors refine them).
 // Returns false if that did not happen within max_vectors (the caller then uses Spectra).
+// With `partial` (b = 1) the re-orthogonalisation is done only when Simon's ω-recurrence says the
+// basis needs it, and the window's modes get a Rayleigh–Ritz step (docs/modal-solver.md "lanczos").
+// [Long (≈ 240 lines): one Lanczos run's state — the basis, T, the ω rows, the Ritz checks and the
+// window's convergence — lives across its steps and is read by every stage of a step; split into
+// functions, each would take most of it by reference. The stages are marked by comments.]
 bool lanczos_window(const ShiftInvert& op, const SparseMatrix& K, const SparseMatrix& M, const Window& win, long k, double tol,
                     int block, bool partial, long max_vectors, LanczosWork& ws, const StopPoll& poll, WindowModes& out) {
     const Eigen::Index n = M.rows();
