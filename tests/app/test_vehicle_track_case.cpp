@@ -484,6 +484,9 @@ TEST(VehicleTrackLong, ThesisScenarioThreeModes) {
     std::printf("[ three modes ] flexible: max rail deflection %.4f mm (%s), max pad force %.2f kN, max ballast force %.2f kN\n",
                 1e3 * s["track"]["max_rail_deflection_m"].get<double>(), s["track"]["max_rail_deflection_where"].get<std::string>().c_str(),
                 1e-3 * s["track"]["max_pad_force_N"].get<double>(), 1e-3 * s["track"]["max_ballast_force_N"].get<double>());
+    // The three runs' outputs (~45 MB) are kept only when the test failed, for inspection
+    // (tools/compare_track_modes.py draws them): a passing suite leaves nothing in the temp directory.
+    if (!::testing::Test::HasFailure()) fs::remove_all(base);
 }
 
 // ---- `--cosim processes`: the vehicle in a second process (models/vehicle_side_proxy.hpp) ----------
